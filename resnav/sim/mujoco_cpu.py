@@ -155,13 +155,17 @@ class MujocoCpuBackend:
         targets = joint_targets.detach().to("cpu", torch.float64).numpy()
         if not np.isfinite(targets).all():
             raise ValueError("joint_targets contains NaN or inf")
-        self.rollout_raw(targets, substeps)
+        self.rollout_raw(targets, substeps, advance=False)
         self._last = self._extract()
         return self._last
 
     # ------------------------------------------------------------------ internals
-    def rollout_raw(self, targets: np.ndarray, substeps: int) -> None:
-        """Run the C rollout of all envs (no extraction); the benchmark's raw-physics path."""
+    def rollout_raw(self, targets: np.ndarray, substeps: int, advance: bool = True) -> None:
+        """Run the C rollout of all envs from their state vectors under ``targets`` [N, 12] (float64).
+
+        With ``advance`` the state vectors move to the last substep unchecked: the
+        benchmark's raw-physics path, without extraction or instability checks.
+        """
         if substeps != self._substeps:
             self._allocate(substeps)
         self._ctrl[:] = targets[:, None, :]
@@ -177,6 +181,8 @@ class MujocoCpuBackend:
             sensordata=self._sensordata,
             chunk_size=self._chunk_size,
         )
+        if advance:
+            self._state0[:] = self._states[:, -1]
 
     def _allocate(self, substeps: int) -> None:
         n, m = self.num_envs, self.model

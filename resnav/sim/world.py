@@ -37,10 +37,12 @@ class PhysicsConfig:
     solver: str = "newton"
     iterations: int = 10
     ls_iterations: int = 6
-    # Elliptic cones with impratio > 1 make friction "hard": with pyramidal cones (or impratio 1)
-    # MuJoCo's soft contacts let the feet creep apart under the standing load (about 0.3 m in 10 s).
-    cone: str = "elliptic"
-    impratio: float = 10.0
+    cone: str = "pyramidal"
+    impratio: float = 1.0
+    # MuJoCo's soft contacts let the feet creep apart under the standing load (0.33 m in 10 s,
+    # and the robot folds); 3 noslip iterations cut that to 1.5 mm for +25 % step cost. Elliptic
+    # cones with impratio 10 (the menagerie's fix) diverge here with implicitfast.
+    noslip_iterations: int = 3
     ground_friction: float = 1.0
 
     def __post_init__(self) -> None:
@@ -49,8 +51,8 @@ class PhysicsConfig:
                 raise ValueError(f"PhysicsConfig.{name}={getattr(self, name)!r}; expected one of {sorted(table)}")
         if not 0 < self.timestep <= 0.02:
             raise ValueError(f"PhysicsConfig.timestep must be in (0, 0.02] s, got {self.timestep}")
-        if self.iterations < 1 or self.ls_iterations < 1:
-            raise ValueError("PhysicsConfig.iterations and ls_iterations must be >= 1")
+        if self.iterations < 1 or self.ls_iterations < 1 or self.noslip_iterations < 0:
+            raise ValueError("PhysicsConfig: iterations, ls_iterations must be >= 1 and noslip_iterations >= 0")
 
 
 def world_spec(
@@ -70,6 +72,7 @@ def world_spec(
     opt.ls_iterations = physics.ls_iterations
     opt.cone = _CONES[physics.cone]
     opt.impratio = physics.impratio
+    opt.noslip_iterations = physics.noslip_iterations
     if terrain is None:
         _add_ground_plane(spec, physics.ground_friction)
     else:
