@@ -37,7 +37,7 @@ class Feature:
 Sampler = Callable[[np.random.Generator, float, float], tuple[str, Shape]]
 
 
-def sample_obstacle(rng: np.random.Generator, cfg: ObstacleConfig, cx: float, cy: float) -> tuple[str, Shape]:
+def sample_obstacle(rng: np.random.Generator, cx: float, cy: float, cfg: ObstacleConfig) -> tuple[str, Shape]:
     """A box, a wall or a round pillar centred at (cx, cy), of random size and yaw."""
     name = rng.choice(["box", "wall", "pillar"], p=np.asarray(cfg.shape_weights) / sum(cfg.shape_weights))
     yaw = rng.uniform(-np.pi, np.pi)
@@ -49,7 +49,7 @@ def sample_obstacle(rng: np.random.Generator, cfg: ObstacleConfig, cx: float, cy
     return "pillar", Disc(cx, cy, rng.uniform(*cfg.pillar_radius))
 
 
-def sample_pit(rng: np.random.Generator, cfg: PitConfig, cx: float, cy: float) -> tuple[str, Shape]:
+def sample_pit(rng: np.random.Generator, cx: float, cy: float, cfg: PitConfig) -> tuple[str, Shape]:
     """A square-ish pit of random yaw or a round pit centred at (cx, cy)."""
     if rng.random() < cfg.round_weight:
         return "round_pit", Disc(cx, cy, rng.uniform(*cfg.radius))
