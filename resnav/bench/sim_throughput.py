@@ -6,7 +6,6 @@ import json
 import time
 
 import mujoco
-import numpy as np
 import torch
 
 from resnav.robot import DEFAULT_JOINT_POS, STAND_BASE_HEIGHT, RobotConfig

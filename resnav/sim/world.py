@@ -61,7 +61,7 @@ def world_spec(
     physics: PhysicsConfig | None = None,
     props: Sequence[dict] = (),
 ) -> mujoco.MjSpec:
-    """The world as a spec; heightfield elevations are written by ``build_world`` after compiling."""
+    """The world as an editable spec (see ``build_world``)."""
     physics = physics or PhysicsConfig()
     spec = robot_spec(robot)
     opt = spec.option
@@ -93,10 +93,7 @@ def build_world(
     ``props`` are extra static geoms (``MjsGeom`` attributes, e.g.
     ``dict(type=mujoco.mjtGeom.mjGEOM_BOX, size=[...], pos=[...])``) that collide with the robot.
     """
-    model = world_spec(terrain, robot, physics, props).compile()
-    if terrain is not None:
-        model.hfield_data[:] = _normalised_elevation(terrain).ravel()
-    return model
+    return world_spec(terrain, robot, physics, props).compile()
 
 
 def add_world_geom(spec: mujoco.MjSpec, **attributes) -> mujoco.MjsGeom:
@@ -121,7 +118,8 @@ def _add_heightfield(spec: mujoco.MjSpec, terrain: HeightGrid, friction: float) 
     low, elevation = _elevation_range(terrain)
     nx, ny = terrain.shape
     half_x, half_y = terrain.size[0] / 2, terrain.size[1] / 2
-    spec.add_hfield(name="terrain", size=[half_x, half_y, elevation, HFIELD_BASE_DEPTH], nrow=ny, ncol=nx)
+    hfield = spec.add_hfield(name="terrain", size=[half_x, half_y, elevation, HFIELD_BASE_DEPTH], nrow=ny, ncol=nx)
+    hfield.userdata = _normalised_elevation(terrain).ravel()
     cx, cy = terrain.center
     add_world_geom(
         spec,
