@@ -8,8 +8,12 @@ Pooling keeps the least traversable value (min-pool), so a wall one grid cell th
 Two ways to get there, equal in what they mark blocked up to one fine cell:
 
 - ``"pooled"`` (default, fast): the true and base layers were min-pooled once, over the disc
-  that circumscribes a map cell (any yaw); a step gathers one value per map cell.
-- ``"fine"``: gather the ``pool x pool`` fine cells of every map cell, then min-pool them.
+  that circumscribes a map cell at any yaw, widened by the half-diagonal of a grid cell for
+  the nearest-cell lookup (5 x 5 fine cells for the 12 cm map); a step then gathers one value
+  per map cell. Every blocked fine cell lies in the pooled window of the map cell over it.
+- ``"fine"``: gather the ``pool x pool`` fine cells of every map cell, then min-pool them
+  (its rotated nearest-cell lattice can skip a lone blocked grid cell; real features are
+  far wider once the filter's step window has grown them).
 """
 
 from __future__ import annotations
@@ -69,8 +73,8 @@ class TraversabilityMap:
         self.spec, self.method = spec, method
         res = terrain.true.resolution
         if method == "pooled":
-            if spec.pool > 1:
-                layers = layers.pooled(spec.cell_size * math.sqrt(0.5) / res)
+            if spec.pool > 1:  # disc around the nearest grid cell that holds any yaw of the map cell
+                layers = layers.pooled((spec.cell_size + res) * math.sqrt(0.5) / res)
             self.offsets = cell_offsets(spec.cells, spec.cell_size).to(device)
         else:
             self.offsets = cell_offsets(spec.cells * spec.pool, spec.cell_size / spec.pool).to(device)

@@ -23,7 +23,7 @@ from resnav.terrain.visibility import draw_visibility
 VISIBLE, INVISIBLE = "#e0302a", "#37c8f0"  # red: perceived; ice blue: a perception failure
 FEATURE_CMAP = ListedColormap([VISIBLE, INVISIBLE])
 # ANYmal C feet in the base yaw frame when standing (LF, RF, LH, RH) [m]
-STANCE = np.array([[0.36, 0.22], [0.36, -0.22], [-0.36, 0.22], [-0.36, -0.22]], dtype=np.float32)
+STANCE = np.array([[0.44, 0.30], [0.44, -0.30], [-0.44, 0.30], [-0.44, -0.30]], dtype=np.float32)
 
 
 def _extent(terrain: Terrain) -> tuple[float, float, float, float]:

@@ -1,0 +1,27 @@
+"""Small hand-made terrains for the terrain tests: flat ground with chosen features."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from resnav.terrain.config import TerrainConfig, TraversabilityConfig
+from resnav.terrain.features import Feature, stamp
+from resnav.terrain.grid import HeightGrid
+from resnav.terrain.shapes import Shape
+from resnav.terrain.terrain import Terrain
+from resnav.terrain.traversability import TraversabilityLayers
+
+SMALL = TerrainConfig(num_rows=3, border=1.0, seed=3)
+
+
+def flat_with(
+    items: list[tuple[str, Shape, float]], size: float = 8.0, res: float = 0.04
+) -> tuple[Terrain, TraversabilityLayers]:
+    """A flat ``size`` x ``size`` grid centred on the origin with ``(kind, shape, height)`` features."""
+    base = HeightGrid.flat(size, size, res)
+    true, ids = base.heights.copy(), np.zeros(base.shape, dtype=np.int32)
+    feats: list[Feature] = []
+    for kind, shape, height in items:
+        feats.append(stamp(true, base, ids, kind, kind, shape, height, 0, len(feats) + 1))  # type: ignore[arg-type]
+    terrain = Terrain(HeightGrid(true, res, base.origin), base, ids, tuple(feats))
+    return terrain, TraversabilityLayers.build(terrain, TraversabilityConfig())

@@ -1,0 +1,130 @@
+"""The training terrain generator and the test courses."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy import ndimage
+
+from resnav.terrain import CourseConfig, TerrainConfig, build_course, generate_terrain
+from resnav.terrain.points import clearance, connected
+from tests.terrain_helpers import SMALL
+
+
+@pytest.fixture(scope="module")
+def train():
+    return generate_terrain(SMALL)
+
+
+@pytest.fixture(scope="module")
+def course():
+    return build_course(CourseConfig(num_lanes=12, lanes_per_row=6, seed=1))
+
+
+def test_layout_is_rows_of_difficulty_by_type_columns(train):
+    cfg, t = train.config, train.terrain
+    n, b = round(cfg.tile_size / cfg.resolution), round(cfg.border / cfg.resolution)
+    assert t.true.shape == (cfg.num_rows * n + 2 * b, cfg.num_cols * n + 2 * b)
+    assert t.true.resolution == 0.04 and t.base.shape == t.true.shape
+    assert t.true.origin == pytest.approx((-cfg.border, -cfg.border))
+    border = np.ones(t.true.shape, dtype=bool)
+    border[b:-b, b:-b] = False
+    assert (t.true.heights[border] == 0).all()  # flat margin
+    for f in t.features:  # obstacles on the obstacle columns, pits on the pit columns
+        row, col = divmod(f.group, cfg.num_cols)
+        assert cfg.column_type(col).startswith("obstacles" if f.kind == "obstacle" else "pits")
+        assert row * cfg.tile_size <= f.shape.cx < (row + 1) * cfg.tile_size
+
+
+def test_same_seed_same_terrain_other_seed_other_terrain(train):
+    again = generate_terrain(SMALL)
+    np.testing.assert_array_equal(again.terrain.true.heights, train.terrain.true.heights)
+    np.testing.assert_array_equal(again.terrain.feature_ids, train.terrain.feature_ids)
+    np.testing.assert_array_equal(again.target_points, train.target_points)
+    other = generate_terrain(TerrainConfig(num_rows=3, border=1.0, seed=4))
+    assert not np.array_equal(other.terrain.true.heights, train.terrain.true.heights)
+
+
+def test_features_differ_from_base_only_in_their_masks(train):
+    t = train.terrain
+    outside = t.feature_ids == 0
+    np.testing.assert_array_equal(t.true.heights[outside], t.base.heights[outside])
+    for k, f in enumerate(t.features, start=1):
+        mask = t.feature_ids == k
+        assert mask.any()
+        rise = t.true.heights[mask] - t.base.heights[mask]
+        if f.kind == "obstacle":
+            assert rise.min() >= 0.6 - 1e-5  # blocks the base
+        else:
+            assert rise.max() <= -0.5 + 1e-5  # traps a leg
+
+
+def test_obstacles_have_boxes_walls_and_pillars(train):
+    names = {f.name for f in train.terrain.features}
+    assert {"box", "wall", "pillar", "square_pit", "round_pit"} <= names
+
+
+def test_difficulty_raises_roughness_and_feature_count(train):
+    cfg, t = train.config, train.terrain
+    counts = np.bincount(t.feature_group[1:], minlength=cfg.num_rows * cfg.num_cols).reshape(cfg.num_rows, -1)
+    assert (counts[-1] > counts[0]).all()
+    for col in range(cfg.num_cols):
+        spread = [np.ptp(t.base.heights[train.tile_window(row, col)]) for row in range(cfg.num_rows)]
+        assert spread[-1] > spread[0], (cfg.column_type(col), spread)
+
+
+def test_targets_and_spawns_are_clear_of_features_and_reachable(train):
+    cfg, t = train.config, train.terrain
+    clear = clearance(train.layers.true, t.true.resolution, cfg.traversability.untraversable_below)
+    near_feature = ndimage.binary_dilation(t.feature_ids > 0, iterations=round(0.5 / t.true.resolution))
+    for row in range(cfg.num_rows):
+        for col in range(cfg.num_cols):
+            sx, sy = train.tile_window(row, col)
+            pts = np.concatenate([train.spawn_points[row, col], train.target_points[row, col]])
+            ij = np.round((pts[:, :2] - np.asarray(t.true.origin)) / t.true.resolution).astype(int)
+            assert (t.feature_ids[ij[:, 0], ij[:, 1]] == 0).all()
+            assert not near_feature[ij[:, 0], ij[:, 1]].any()
+            assert (clear[ij[:, 0], ij[:, 1]] >= cfg.points.clearance).all()
+            assert ((ij[:, 0] >= sx.start) & (ij[:, 0] < sx.stop) & (ij[:, 1] >= sy.start) & (ij[:, 1] < sy.stop)).all()
+            np.testing.assert_allclose(pts[:, 2], t.true.heights[ij[:, 0], ij[:, 1]])
+            # every point lies in one free region of the tile, so each target is reachable
+            local = clear[sx, sy]
+            a = (ij[0, 0] - sx.start, ij[0, 1] - sy.start)
+            for i, j in ij[1::16]:
+                assert connected(local, cfg.points.reach_radius, a, (i - sx.start, j - sy.start))
+
+
+def test_course_lanes_have_their_own_start_target_and_blocking_features(course):
+    cfg, t = course.config, course.terrain
+    assert course.starts.shape == course.targets.shape == (cfg.num_lanes, 3)
+    np.testing.assert_allclose(course.targets[:, 0] - course.starts[:, 0], cfg.goal_distance)
+    np.testing.assert_allclose(course.targets[:, 1], course.starts[:, 1])
+    clear = clearance(course.layers.true, t.true.resolution, cfg.traversability.untraversable_below)
+    origin = np.asarray(t.true.origin)
+    for lane in range(cfg.num_lanes):
+        ids = course.lane_feature_ids(lane)
+        assert len(ids) == cfg.features_per_lane
+        y_mid = course.starts[lane, 1]
+        assert all(abs(t.features[k - 1].shape.cy - y_mid) < cfg.lane_width / 2 for k in ids)
+        line = np.linspace(course.starts[lane, :2], course.targets[lane, :2], 300)
+        ij = np.round((line - origin) / t.true.resolution).astype(int)
+        assert np.isin(t.feature_ids[ij[:, 0], ij[:, 1]], ids).any()  # must get past a feature
+        a, g = (
+            tuple(np.round((p[:2] - origin) / t.true.resolution).astype(int))
+            for p in (course.starts[lane], course.targets[lane])
+        )
+        assert connected(clear, cfg.points.reach_radius, a, g)
+
+
+def test_course_is_deterministic(course):
+    again = build_course(course.config)
+    np.testing.assert_array_equal(again.terrain.true.heights, course.terrain.true.heights)
+
+
+def test_bad_configs_name_the_value():
+    with pytest.raises(ValueError, match="wobbly"):
+        TerrainConfig(types=("wobbly",))  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="tile_size"):
+        TerrainConfig(tile_size=8.01)
+    with pytest.raises(ValueError, match="lane end"):
+        CourseConfig(start_x=5.0, goal_distance=6.0)
