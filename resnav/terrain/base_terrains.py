@@ -43,9 +43,7 @@ def edge_taper(n: int, resolution: float, width: float = 0.6) -> np.ndarray:
     return np.minimum(w[:, None], w[None, :])
 
 
-def hilly(
-    rng: np.random.Generator, n: int, resolution: float, difficulty: float, cfg: HillyConfig
-) -> np.ndarray:
+def hilly(rng: np.random.Generator, n: int, resolution: float, difficulty: float, cfg: HillyConfig) -> np.ndarray:
     """Fractal Perlin hills whose peak height and roughness grow with ``difficulty``."""
     persistence = cfg.persistence.at(difficulty)
     noise = np.zeros((n, n))

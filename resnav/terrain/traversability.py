@@ -54,9 +54,7 @@ def traversability(heights: np.ndarray, resolution: float, cfg: TraversabilityCo
     step = ndimage.maximum_filter(h, size=window, mode="nearest") - ndimage.minimum_filter(
         h, size=window, mode="nearest"
     )
-    trav = 0.5 * np.clip(1.0 - slope / cfg.slope_crit, 0.0, 1.0) + 0.5 * np.clip(
-        1.0 - step / cfg.step_crit, 0.0, 1.0
-    )
+    trav = 0.5 * np.clip(1.0 - slope / cfg.slope_crit, 0.0, 1.0) + 0.5 * np.clip(1.0 - step / cfg.step_crit, 0.0, 1.0)
     trav[step >= cfg.step_crit] = 0.0
     trav[fill_enclosed(trav < cfg.untraversable_below)] = 0.0
     return trav.astype(np.float32)
