@@ -115,7 +115,7 @@ def _pick_pose(terrain: Terrain, clear: np.ndarray, rng: np.random.Generator) ->
             u = (centres[a] - centres[b]) / d[a]
             ray = centres[b] + np.linspace(0.0, feats[b].shape.radius, 100)[:, None] * u
             edge = ray[np.flatnonzero(feats[b].shape.sdf(ray[:, 0], ray[:, 1]) <= 0)[-1]]
-            xy = edge + 0.45 * u  # front feet just before the edge of feature b
+            xy = edge + 0.6 * u  # front feet (0.44 m ahead) just before the edge of feature b
             i, j = np.round((xy - np.asarray(grid.origin)) / grid.resolution).astype(int)
             if clear[i, j] >= 0.1 and terrain.feature_ids[i, j] == 0:
                 return xy.astype(np.float32), float(np.arctan2(-u[1], -u[0])), int(b) + 1
