@@ -28,6 +28,13 @@ def _terrain_sample(args: argparse.Namespace) -> int:
     return 0
 
 
+def _train(args: argparse.Namespace) -> int:
+    from resnav.rl.train import train
+
+    train(args.task, args.preset, run_dir=args.run_dir, resume=args.resume, iterations=args.iterations, seed=args.seed)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="resnav", description="Resilient legged local navigation.")
     groups = parser.add_subparsers(dest="group", required=True)
@@ -41,6 +48,15 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--steps", type=int, default=50, help="policy steps (4 physics substeps each) to time")
     sim.add_argument("--json", action="store_true", help="print one JSON object")
     sim.set_defaults(func=_bench_sim)
+
+    train = groups.add_parser("train", help="train a policy with PPO (rsl-rl-lib)")
+    train.add_argument("task", choices=["loco"])
+    train.add_argument("--preset", default="rough")
+    train.add_argument("--resume", action="store_true", help="continue from the run's latest checkpoint")
+    train.add_argument("--run-dir", type=Path, default=None, help="default: logs/<task>_<preset>")
+    train.add_argument("--iterations", type=int, default=None, help="total iterations (default: the preset's)")
+    train.add_argument("--seed", type=int, default=None)
+    train.set_defaults(func=_train)
 
     terrain = groups.add_parser("terrain", help="terrain pictures").add_subparsers(dest="command", required=True)
     preview = terrain.add_parser("preview", help="PNG of the training terrain and the test courses")

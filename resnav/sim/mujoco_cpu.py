@@ -65,6 +65,7 @@ class MujocoCpuBackend:
         self.max_base_vel = max_base_vel
         self._chunk_size = max(1, num_envs // (self.nthread * chunk_divisor))
         self._models = [model] * num_envs
+        self._variants = [model]
         self._datas = [mujoco.MjData(model) for _ in range(self.nthread)]
         self._pool = rollout.Rollout(nthread=self.nthread if self.nthread > 1 else 0)
         self._scratch = mujoco.MjData(model)
@@ -144,6 +145,22 @@ class MujocoCpuBackend:
         qv0 = self._qvel.start
         self._state0[ids, qv0 : qv0 + 3] = lin
         self._state0[ids, qv0 + 3 : qv0 + 6] = _world_to_body(quat, ang)
+
+    def set_model_variants(self, variants: list[mujoco.MjModel]) -> None:
+        """Register physics variants of the model (see ``resnav.sim.randomization``)."""
+        for variant in variants:
+            if variant.nq != self.model.nq or variant.nsensordata != self.model.nsensordata:
+                raise ValueError("a model variant differs in size from the backend's model")
+        self._variants = list(variants)
+
+    def assign_model_variant(self, env_ids: torch.Tensor, variant_ids: torch.Tensor) -> None:
+        """Simulate ``env_ids`` with the registered variants ``variant_ids`` from their next step on."""
+        ids = self._check_ids(env_ids)
+        choice = torch.as_tensor(variant_ids).cpu().long().numpy().reshape(-1)
+        if choice.shape != ids.shape or (choice.size and not 0 <= choice.min() <= choice.max() < len(self._variants)):
+            raise ValueError(f"variant_ids must be {len(ids)} indices in [0, {len(self._variants)})")
+        for env, variant in zip(ids.tolist(), choice.tolist(), strict=True):
+            self._models[env] = self._variants[variant]
 
     def step(self, joint_targets: torch.Tensor, substeps: int) -> SimState:
         if substeps < 1:
@@ -242,8 +259,9 @@ class MujocoCpuBackend:
 
     def _refresh(self, ids: np.ndarray, ctrl: np.ndarray) -> None:
         """Recompute sensors of freshly written envs (a loop, but only over the envs just reset)."""
-        m, d = self.model, self._scratch
+        d = self._scratch
         for row, env in enumerate(ids):
+            m = self._models[env]
             mujoco.mj_setState(m, d, self._state0[env], _FULL)
             d.ctrl[:] = ctrl[row]
             mujoco.mj_forward(m, d)

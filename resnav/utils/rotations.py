@@ -35,3 +35,8 @@ def quat_from_yaw(yaw: torch.Tensor) -> torch.Tensor:
 def tilt_angle(projected_gravity_b: torch.Tensor) -> torch.Tensor:
     """Angle [rad] between the base z axis and world up, from the projected gravity [..., 3]."""
     return torch.acos(torch.clamp(-projected_gravity_b[..., 2], -1.0, 1.0))
+
+
+def wrap_angle(angle: torch.Tensor) -> torch.Tensor:
+    """Wrap angles to [-pi, pi)."""
+    return torch.remainder(angle + torch.pi, 2 * torch.pi) - torch.pi

@@ -1,0 +1,1 @@
+"""MDP terms: observations, rewards, terminations, commands, curriculum and events."""

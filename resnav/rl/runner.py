@@ -1,0 +1,48 @@
+"""rsl-rl's ``OnPolicyRunner`` with atomic checkpoints that carry the env's curriculum state."""
+
+from __future__ import annotations
+
+import os
+import re
+import tempfile
+from pathlib import Path
+
+import torch
+from rsl_rl.runners import OnPolicyRunner
+
+_CHECKPOINT = re.compile(r"model_(\d+)\.pt$")
+
+
+class ResnavRunner(OnPolicyRunner):
+    """Saves ``model_<it>.pt`` atomically (write to a temp file, then rename) with the env's
+    ``state_dict()`` (curriculum levels), so ``--resume`` continues where training stopped."""
+
+    def save(self, path: str, infos: dict | None = None) -> None:
+        infos = dict(infos or {})
+        if hasattr(self.env, "state_dict"):
+            infos["env_state"] = self.env.state_dict()
+        saved = self.alg.save()
+        saved["iter"] = self.current_learning_iteration
+        saved["infos"] = infos
+        target = Path(path)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=target.parent, suffix=".tmp")
+        os.close(fd)
+        try:
+            torch.save(saved, tmp)
+            os.replace(tmp, target)
+        finally:
+            if os.path.exists(tmp):
+                os.remove(tmp)
+
+    def load(self, path: str, load_cfg: dict | None = None, strict: bool = True, map_location: str | None = None):
+        infos = super().load(path, load_cfg, strict, map_location)
+        if infos and "env_state" in infos and hasattr(self.env, "load_state_dict"):
+            self.env.load_state_dict(infos["env_state"])
+        return infos
+
+
+def latest_checkpoint(run_dir: Path) -> Path | None:
+    """The ``model_<it>.pt`` with the highest iteration in ``run_dir``, if any."""
+    found = [(int(m.group(1)), p) for p in Path(run_dir).glob("model_*.pt") if (m := _CHECKPOINT.search(p.name))]
+    return max(found)[1] if found else None

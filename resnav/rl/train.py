@@ -1,0 +1,58 @@
+"""``resnav train <task> [--preset NAME] [--resume]``: PPO with rsl-rl-lib's runner."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import torch
+
+from resnav.rl.presets import get_preset
+from resnav.rl.runner import ResnavRunner, latest_checkpoint
+from resnav.utils.config_io import dump_yaml
+
+
+def make_env(task: str, env_cfg, verbose: bool = True):
+    if task == "loco":
+        from resnav.envs.locomotion import LocomotionEnv
+
+        return LocomotionEnv(env_cfg, verbose=verbose)
+    raise ValueError(f"unknown task {task!r}")
+
+
+def train(
+    task: str,
+    preset: str,
+    run_dir: Path | None = None,
+    resume: bool = False,
+    iterations: int | None = None,
+    seed: int | None = None,
+) -> Path:
+    """Train (or resume) a preset; returns the run directory holding checkpoints and TensorBoard logs."""
+    env_cfg, train_cfg = get_preset(task, preset)
+    if seed is not None:
+        env_cfg.seed = seed
+    torch.manual_seed(env_cfg.seed)
+    run_dir = Path(run_dir or f"logs/{task}_{preset}")
+    checkpoint = latest_checkpoint(run_dir)
+    if checkpoint is not None and not resume:
+        raise SystemExit(
+            f"{run_dir} already holds checkpoints (latest {checkpoint.name}); pass --resume to continue it "
+            "or --run-dir to start a new run"
+        )
+    if resume and checkpoint is None:
+        raise SystemExit(f"--resume: no model_*.pt in {run_dir}")
+    dump_yaml(run_dir / "config.yaml", task=task, preset=preset, env=env_cfg, train=train_cfg)
+
+    env = make_env(task, env_cfg)
+    runner = ResnavRunner(env, train_cfg, log_dir=str(run_dir), device="cpu")
+    if checkpoint is not None:
+        runner.load(str(checkpoint))
+        runner.current_learning_iteration += 1
+        print(f"resumed from {checkpoint} (next iteration {runner.current_learning_iteration})")
+    total = iterations if iterations is not None else train_cfg["max_iterations"]
+    remaining = max(total - runner.current_learning_iteration, 0)
+    start = time.time()
+    runner.learn(remaining)
+    print(f"trained {remaining} iterations in {time.time() - start:.0f} s; checkpoints in {run_dir}")
+    return run_dir

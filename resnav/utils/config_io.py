@@ -1,0 +1,31 @@
+"""Dump configs (dataclasses holding term functions) as readable YAML."""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+import inspect
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+
+def to_plain(value: Any) -> Any:
+    """Dataclasses, dicts, tuples and callables as plain YAML-able data (callables by name)."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {f.name: to_plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if isinstance(value, dict):
+        return {str(k): to_plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [to_plain(v) for v in value]
+    if isinstance(value, enum.Enum):
+        return value.name
+    if inspect.isclass(value) or callable(value):
+        return f"{getattr(value, '__module__', '?')}:{getattr(value, '__qualname__', repr(value))}"
+    return value
+
+
+def dump_yaml(path: Path, **sections: Any) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(yaml.safe_dump({k: to_plain(v) for k, v in sections.items()}, sort_keys=False))
