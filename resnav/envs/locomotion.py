@@ -61,7 +61,6 @@ def default_rewards() -> dict[str, RewTerm]:
         "collision": RewTerm(rew.undesired_contacts, -1.0),
         "feet_air_time": RewTerm(rew.FeetAirTime, 1.0),
         "joint_limits": RewTerm(rew.joint_pos_limits, -1.0),
-        "termination": RewTerm(rew.termination, -5.0),
     }
 
 
@@ -93,7 +92,8 @@ class LocomotionEnvCfg:
     actor_obs: dict[str, ObsTerm] = field(default_factory=lambda: default_observations(perceived=True, noise=True))
     critic_obs: dict[str, ObsTerm] = field(default_factory=lambda: default_observations(perceived=False, noise=False))
     rewards: dict[str, RewTerm] = field(default_factory=default_rewards)
-    clip_negative_reward: bool = False
+    # legged_gym: a negative step total is clipped to 0, so ending an episode early never pays.
+    clip_negative_reward: bool = True
     curriculum: bool = True
     max_init_level: int = 4
     fixed_level: int | None = None  # pin every env to this row (evaluation)
