@@ -6,7 +6,9 @@ from collections.abc import Callable
 from dataclasses import replace
 
 from resnav.envs.locomotion import LocomotionEnvCfg
+from resnav.envs.navigation import NavigationEnvCfg, navigation_observations
 from resnav.sim import PhysicsConfig
+from resnav.terrain import TerrainConfig
 
 
 def ppo_mlp_cfg(hidden: list[int], steps: int, iterations: int, save_interval: int) -> dict:
@@ -65,8 +67,125 @@ def loco_tiny() -> tuple[LocomotionEnvCfg, dict]:
     return env, train
 
 
+def nav_ppo_cfg(memory: bool = True, latent_loss_coef: float = 1.0, steps: int = 48, iterations: int = 2000) -> dict:
+    """Asymmetric actor-critic for navigation: per-group encoders and a mixing layer in both; an LSTM
+    (or, ``memory=False``, one MLP layer) in the actor; the latent loss of ``LatentPPO``.
+
+    48 steps per env (4.8 s at 10 Hz) bound truncated BPTT: long enough to remember a collision
+    while walking around the obstacle. The alignment head maps the 256-d LSTM output onto the
+    critic's 128-d mixing feature.
+    """
+    mix_actor, mix_critic, memory_dim = 256, 128, 256
+    actor: dict = {
+        "class_name": "resnav.rl.models:NavActor" if memory else "resnav.rl.models:NavActorMLP",
+        "hidden_dims": [128],
+        "activation": "elu",
+        "obs_normalization": True,
+        "distribution_cfg": {"class_name": "GaussianDistribution", "init_std": 0.5},
+        "encoders": {"scan": [128, 64], "proprio": [128, 64], "map": [256, 64]},
+        "mix_dim": mix_actor,
+        "latent_target_dim": mix_critic,
+    }
+    if memory:
+        actor.update(rnn_type="lstm", rnn_hidden_dim=memory_dim, rnn_num_layers=1)
+    else:
+        actor["memory_dim"] = memory_dim
+    return {
+        "num_steps_per_env": steps,
+        "max_iterations": iterations,
+        "save_interval": 50,
+        "obs_groups": {
+            "actor": ["scan", "proprio", "map", "nav"],
+            "critic": ["priv_proprio", "ext_force", "priv_map", "nav"],
+        },
+        "check_for_nan": True,
+        "algorithm": {
+            "class_name": "resnav.rl.latent_ppo:LatentPPO",
+            "latent_loss_coef": latent_loss_coef,
+            "num_learning_epochs": 5,
+            "num_mini_batches": 4,
+            "clip_param": 0.2,
+            "gamma": 0.99,
+            "lam": 0.95,
+            "value_loss_coef": 1.0,
+            "entropy_coef": 0.005,
+            "learning_rate": 1e-3,
+            "max_grad_norm": 1.0,
+            "schedule": "adaptive",
+            "desired_kl": 0.01,
+        },
+        "actor": actor,
+        "critic": {
+            "class_name": "resnav.rl.models:NavCritic",
+            "hidden_dims": [256, 128],
+            "activation": "elu",
+            "obs_normalization": True,
+            "encoders": {"priv_proprio": [64], "priv_map": [256, 64]},
+            "mix_dim": mix_critic,
+        },
+    }
+
+
+def nav_ours() -> tuple[NavigationEnvCfg, dict]:
+    """Ours: all observations, LSTM memory, latent regularization; 50 % of features visible."""
+    return NavigationEnvCfg(num_envs=512, visibility=0.5), nav_ppo_cfg()
+
+
+def nav_oracle() -> tuple[NavigationEnvCfg, dict]:
+    """Oracle: as Ours with every obstacle and pit visible in training."""
+    env, train = nav_ours()
+    return replace(env, visibility=1.0), train
+
+
+def nav_nopro() -> tuple[NavigationEnvCfg, dict]:
+    """NoPro: base acceleration, projected gravity, joint states and torques zeroed for the actor."""
+    env, train = nav_ours()
+    return replace(env, observations=navigation_observations(zero_proprio=True)), train
+
+
+def nav_noext() -> tuple[NavigationEnvCfg, dict]:
+    """NoExt: the foot height scan zeroed for the actor."""
+    env, train = nav_ours()
+    return replace(env, observations=navigation_observations(zero_scan=True)), train
+
+
+def nav_nomem() -> tuple[NavigationEnvCfg, dict]:
+    """NoMem: the actor's LSTM replaced by one MLP layer of the same width."""
+    env, _ = nav_ours()
+    return env, nav_ppo_cfg(memory=False)
+
+
+def nav_noreg() -> tuple[NavigationEnvCfg, dict]:
+    """NoReg: no latent loss (the latent distance is still logged)."""
+    env, _ = nav_ours()
+    return env, nav_ppo_cfg(latent_loss_coef=0.0)
+
+
+def nav_tiny() -> tuple[NavigationEnvCfg, dict]:
+    """Ours on 8 envs, a 2-row terrain and small networks: smoke tests and CI."""
+    env, train = nav_ours()
+    env = replace(env, num_envs=8, terrain=TerrainConfig(num_rows=2))
+    train.update(num_steps_per_env=8, max_iterations=2, save_interval=1)
+    train["algorithm"].update(num_learning_epochs=2, num_mini_batches=2)
+    actor, critic = train["actor"], train["critic"]
+    actor.update(hidden_dims=[32], mix_dim=32, rnn_hidden_dim=32, latent_target_dim=16)
+    actor["encoders"] = {"scan": [16], "proprio": [16], "map": [16]}
+    critic.update(hidden_dims=[32], mix_dim=16)
+    critic["encoders"] = {"priv_proprio": [16], "priv_map": [16]}
+    return env, train
+
+
 PRESETS: dict[str, dict[str, Callable[[], tuple[object, dict]]]] = {
     "loco": {"rough": loco_rough, "tiny": loco_tiny},
+    "nav": {
+        "ours": nav_ours,
+        "oracle": nav_oracle,
+        "nopro": nav_nopro,
+        "noext": nav_noext,
+        "nomem": nav_nomem,
+        "noreg": nav_noreg,
+        "tiny": nav_tiny,
+    },
 }
 
 

@@ -17,6 +17,10 @@ def make_env(task: str, env_cfg, verbose: bool = True):
         from resnav.envs.locomotion import LocomotionEnv
 
         return LocomotionEnv(env_cfg, verbose=verbose)
+    if task == "nav":
+        from resnav.envs.navigation import NavigationEnv
+
+        return NavigationEnv(env_cfg, verbose=verbose)
     raise ValueError(f"unknown task {task!r}")
 
 
