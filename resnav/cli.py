@@ -50,7 +50,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim.set_defaults(func=_bench_sim)
 
     train = groups.add_parser("train", help="train a policy with PPO (rsl-rl-lib)")
-    train.add_argument("task", choices=["loco"])
+    train.add_argument("task", choices=["loco", "nav"])
     train.add_argument("--preset", default="rough")
     train.add_argument("--resume", action="store_true", help="continue from the run's latest checkpoint")
     train.add_argument("--run-dir", type=Path, default=None, help="default: logs/<task>_<preset>")
