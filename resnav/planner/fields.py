@@ -1,0 +1,156 @@
+"""Distance fields on the robot-centred traversability map: signed distance and geodesic distance.
+
+A map is [H, W] with ``map[i, j]`` at ``((i - ci) * res, (j - cj) * res)`` in the robot's yaw
+frame, ``c = (shape - 1) / 2``: axis 0 forward, axis 1 left, the robot at the centre. Non-finite
+cells are unknown; they count as free, at an extra geodesic cost.
+
+- Signed distance field (SDF) of untraversable space (``trav < obstacle_below``): the Euclidean
+  distance transforms of the free and the blocked mask, so that the boundary half a cell from
+  either side is zero; positive in free space, in metres; then a box blur.
+- Geodesic distance to the goal: Fast Marching (scikit-fmm) on the cost
+  ``cost_untraversable (1 - trav) + 1 + cost_unknown [unknown]``, seeded at the goal, on blocks of
+  ``geodesic_pool`` x ``geodesic_pool`` cells that keep their highest cost (a pool of 2 makes the
+  march 4 x cheaper; the SDF keeps the full resolution). A goal beyond the map is moved onto it
+  along the line from the robot.
+
+``Fields.sample`` reads a field and its normalised gradient (ascending) at body points, by
+bilinear interpolation of central differences, so no full gradient image is ever built.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Literal
+
+import numpy as np
+import skfmm
+from scipy import ndimage
+
+from resnav.planner.config import FieldConfig
+
+FieldName = Literal["sdf", "geodesic"]
+
+
+@lru_cache(maxsize=8)
+def map_coordinates(shape: tuple[int, int], resolution: float) -> tuple[np.ndarray, np.ndarray]:
+    """Coordinates x [H, 1] and y [1, W] [m] of the cell centres of a robot-centred map."""
+    x = (np.arange(shape[0]) - (shape[0] - 1) / 2) * resolution
+    y = (np.arange(shape[1]) - (shape[1] - 1) / 2) * resolution
+    return x[:, None], y[None, :]
+
+
+def signed_distance(blocked: np.ndarray, resolution: float, blur_cells: int = 1) -> np.ndarray:
+    """SDF [m] of ``blocked`` cells: > 0 in free space, < 0 inside, 0 half a cell off the boundary."""
+    if not blocked.any():
+        return np.full(blocked.shape, float(np.hypot(*blocked.shape)) * resolution)
+    if blocked.all():
+        return np.full(blocked.shape, -float(np.hypot(*blocked.shape)) * resolution)
+    outside = ndimage.distance_transform_edt(~blocked)
+    inside = ndimage.distance_transform_edt(blocked)
+    sdf = np.where(blocked, 0.5 - inside, outside - 0.5) * resolution
+    if blur_cells > 1:
+        sdf = ndimage.uniform_filter(sdf, size=blur_cells, mode="nearest")
+    return sdf
+
+
+def clip_to_map(goal_xy: np.ndarray, shape: tuple[int, int], resolution: float, margin_cells: float = 1) -> np.ndarray:
+    """``goal_xy`` [2], moved along the ray from the robot to ``margin_cells`` inside the map edge."""
+    half = (np.asarray(shape, dtype=np.float64) - 1) / 2 - margin_cells
+    scale = np.abs(goal_xy) / (half * resolution)
+    return goal_xy / max(1.0, float(scale.max()))
+
+
+def max_pool(values: np.ndarray, pool: int) -> np.ndarray:
+    """Highest value of each ``pool`` x ``pool`` block of ``values`` [H, W] (both divisible by ``pool``)."""
+    if pool == 1:
+        return values
+    h, w = values.shape
+    if h % pool or w % pool:
+        raise ValueError(f"map shape {values.shape} must be divisible by geodesic_pool {pool}")
+    return values.reshape(h // pool, pool, w // pool, pool).max(axis=(1, 3))
+
+
+def geodesic_distance(cost: np.ndarray, resolution: float, goal_xy: np.ndarray, order: int = 1) -> np.ndarray:
+    """Cost-weighted distance [m] from every cell of ``cost`` to ``goal_xy`` (on the map), by Fast Marching."""
+    x, y = map_coordinates(cost.shape, resolution)
+    phi = np.hypot(x - goal_xy[0], y - goal_xy[1]) - resolution  # seed: the disc of one cell around the goal
+    return np.ma.getdata(skfmm.travel_time(phi, 1.0 / cost, dx=resolution, order=order))
+
+
+_PATCH = np.arange(-1, 3)
+
+
+def sample_with_gradient(field: np.ndarray, resolution: float, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Bilinear value [P] and gradient [P, 2] (central differences) of ``field`` at map points [P, 2].
+
+    Points outside the map read its edge (the gradient there is that of the nearest interior cell).
+    """
+    shape = np.asarray(field.shape)
+    if points.ndim != 2 or points.shape[1] != 2:
+        raise ValueError(f"points must be [P, 2], got {points.shape}")
+    if (shape < 4).any():
+        raise ValueError(f"field must be at least 4 x 4 cells, got {field.shape}")
+    f = points / resolution + (shape - 1) / 2
+    base = np.clip(np.floor(f).astype(np.int64), 1, shape - 3)
+    t = np.clip(f - base, 0.0, 1.0)
+    offsets = (_PATCH[:, None] * shape[1] + _PATCH).ravel()
+    patch = field.ravel()[(base[:, 0] * shape[1] + base[:, 1])[:, None] + offsets].reshape(-1, 4, 4)
+    wt = np.stack([1.0 - t, t], axis=-1)  # [P, axis, 2]
+    w = wt[:, 0, :, None] * wt[:, 1, None, :]  # [P, 2, 2] weights of the 2 x 2 cells around the point
+    diff = np.stack([patch[:, 2:, 1:3] - patch[:, :2, 1:3], patch[:, 1:3, 2:] - patch[:, 1:3, :2]], axis=1)
+    value = (patch[:, 1:3, 1:3] * w).sum((1, 2))
+    return value, (diff * w[:, None]).sum((2, 3)) / (2 * resolution)
+
+
+@dataclass
+class Fields:
+    """The fields of one map; ``goal`` [2] is where the geodesic field was seeded.
+
+    ``sdf`` has the map's ``resolution``; ``geodesic`` is coarser by ``geodesic_pool``, on the
+    same centre.
+    """
+
+    traversability: np.ndarray
+    sdf: np.ndarray
+    geodesic: np.ndarray
+    resolution: float
+    geodesic_resolution: float
+    goal: np.ndarray
+
+    def sample(self, name: FieldName, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Value [P] and unit ascending gradient [P, 2] (zero where flat) of field ``name`` at ``points`` [P, 2]."""
+        if name == "sdf":
+            field, res = self.sdf, self.resolution
+        elif name == "geodesic":
+            field, res = self.geodesic, self.geodesic_resolution
+        else:
+            raise ValueError(f"field name must be 'sdf' or 'geodesic', got {name!r}")
+        value, grad = sample_with_gradient(field, res, np.asarray(points, dtype=np.float64))
+        norm = np.sqrt((grad * grad).sum(-1, keepdims=True))
+        return value, np.divide(grad, norm, out=np.zeros_like(grad), where=norm > 1e-9)
+
+
+def build_fields(trav: np.ndarray, resolution: float, goal_xy: np.ndarray, cfg: FieldConfig | None = None) -> Fields:
+    """Fields of the traversability map ``trav`` [H, W] for a goal at ``goal_xy`` [2] in the map frame."""
+    cfg = cfg or FieldConfig()
+    trav = np.asarray(trav, dtype=np.float64)
+    if trav.ndim != 2 or min(trav.shape) < 4 * cfg.geodesic_pool:
+        need = 4 * cfg.geodesic_pool
+        raise ValueError(f"traversability map must be 2-D and at least {need} x {need} cells, got {trav.shape}")
+    if not resolution > 0:
+        raise ValueError(f"map resolution must be > 0, got {resolution}")
+    goal = np.asarray(goal_xy, dtype=np.float64).reshape(-1)
+    if goal.shape != (2,) or not np.isfinite(goal).all():
+        raise ValueError(f"goal_xy must be 2 finite numbers, got {goal_xy}")
+    unknown = ~np.isfinite(trav)
+    trav = np.clip(np.where(unknown, 1.0, trav), 0.0, 1.0)
+    sdf = signed_distance(trav < cfg.obstacle_below, resolution, cfg.sdf_blur_cells)
+    cost = cfg.cost_untraversable * (1.0 - trav) + 1.0
+    if cfg.cost_unknown:
+        cost += cfg.cost_unknown * unknown
+    coarse = max_pool(cost, cfg.geodesic_pool)
+    coarse_res = resolution * cfg.geodesic_pool
+    goal = clip_to_map(goal, coarse.shape, coarse_res)
+    geodesic = geodesic_distance(coarse, coarse_res, goal, cfg.fmm_order)
+    return Fields(trav, sdf, geodesic, resolution, coarse_res, goal)
