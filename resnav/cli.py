@@ -35,6 +35,18 @@ def _train(args: argparse.Namespace) -> int:
     return 0
 
 
+def _eval_loco(args: argparse.Namespace) -> int:
+    from resnav.eval.loco import main as eval_loco_main
+
+    return eval_loco_main(args.checkpoint, args.envs, args.seed, args.level, args.json)
+
+
+def _play_loco(args: argparse.Namespace) -> int:
+    from resnav.eval.play import main as play_main
+
+    return play_main(args.video, args.checkpoint, args.seconds, args.seed, args.level)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="resnav", description="Resilient legged local navigation.")
     groups = parser.add_subparsers(dest="group", required=True)
@@ -57,6 +69,24 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--iterations", type=int, default=None, help="total iterations (default: the preset's)")
     train.add_argument("--seed", type=int, default=None)
     train.set_defaults(func=_train)
+
+    evaluate = groups.add_parser("eval", help="evaluate policies").add_subparsers(dest="command", required=True)
+    eval_loco = evaluate.add_parser("loco", help="velocity tracking of the locomotion policy")
+    eval_loco.add_argument("--checkpoint", type=Path, default=None, help="TorchScript policy (default: shipped)")
+    eval_loco.add_argument("--envs", type=int, default=256)
+    eval_loco.add_argument("--seed", type=int, default=0)
+    eval_loco.add_argument("--level", type=int, default=5, help="terrain difficulty row (0-9)")
+    eval_loco.add_argument("--json", action="store_true", help="print one JSON object")
+    eval_loco.set_defaults(func=_eval_loco)
+
+    play = groups.add_parser("play", help="render a policy to video").add_subparsers(dest="command", required=True)
+    play_loco = play.add_parser("loco", help="the locomotion policy walking on rough terrain")
+    play_loco.add_argument("--video", type=Path, required=True, help="output .mp4")
+    play_loco.add_argument("--checkpoint", type=Path, default=None)
+    play_loco.add_argument("--seconds", type=float, default=12.0)
+    play_loco.add_argument("--seed", type=int, default=0)
+    play_loco.add_argument("--level", type=int, default=5)
+    play_loco.set_defaults(func=_play_loco)
 
     terrain = groups.add_parser("terrain", help="terrain pictures").add_subparsers(dest="command", required=True)
     preview = terrain.add_parser("preview", help="PNG of the training terrain and the test courses")

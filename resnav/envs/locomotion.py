@@ -193,12 +193,13 @@ class LocomotionEnv(VecEnv):
         self.command.update(self.step_dt, self.base_yaw)
         self._push()
 
-        self.terminated = (
-            term.base_contact(self)
-            | term.bad_orientation(self)
-            | term.physics_unstable(self)
-            | term.out_of_terrain(self)
-        )
+        self.termination_reasons = {
+            "base_contact": term.base_contact(self),
+            "bad_orientation": term.bad_orientation(self),
+            "physics_unstable": term.physics_unstable(self),
+            "out_of_terrain": term.out_of_terrain(self),
+        }
+        self.terminated = torch.stack(list(self.termination_reasons.values())).any(dim=0)
         time_outs = self.episode_length_buf >= self.max_episode_length
         rewards = self.rewards.compute(self)
         dones = self.terminated | time_outs

@@ -262,7 +262,10 @@ class NavigationEnv(VecEnv):
     def get_observations(self) -> TensorDict:
         return self.obs_buf
 
+    @torch.inference_mode()
     def step(self, actions: torch.Tensor) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict]:
+        """Always in inference mode (as rsl-rl's rollout), so the env's buffers are one kind of tensor
+        whether it is stepped by the runner, by evaluation or by a test."""
         self.prev_actions = self.actions
         self.actions = actions.to(self.device).clamp(-self.cfg.action_clip, self.cfg.action_clip)
         self.command = self.locomotion_command(self.actions)

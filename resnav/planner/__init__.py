@@ -7,7 +7,7 @@ metric-weighted least squares in SE(2). ``RmpPlanner`` (``navigator``) is the ``
 
 from resnav.planner.config import FieldConfig, MetricConfig, PlannerConfig, RmpConfig, TermConfig
 from resnav.planner.controller import RmpController
-from resnav.planner.fields import Fields, build_fields, signed_distance
+from resnav.planner.fields import Fields, build_fields, pool_blocks, signed_distance
 from resnav.planner.navigator import RmpPlanner, goal_in_yaw_frame
 from resnav.planner.rmp import Rmp, activation, combine
 
@@ -25,5 +25,6 @@ __all__ = [
     "build_fields",
     "combine",
     "goal_in_yaw_frame",
+    "pool_blocks",
     "signed_distance",
 ]

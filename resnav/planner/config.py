@@ -108,7 +108,16 @@ class RmpConfig:
 
 @dataclass(frozen=True)
 class PlannerConfig:
-    """Everything ``RmpPlanner`` needs: how fields are built and how the policies combine."""
+    """Everything ``RmpPlanner`` needs: how fields are built and how the policies combine.
 
+    Maps finer than ``map_resolution`` are min-pooled to it first (a 200 x 200 map at 4 cm
+    becomes 100 x 100 at 8 cm), where the pool divides the map; ``None`` keeps the input.
+    """
+
+    map_resolution: float | None = 0.08
     fields: FieldConfig = field(default_factory=FieldConfig)
     rmp: RmpConfig = field(default_factory=RmpConfig)
+
+    def __post_init__(self) -> None:
+        if self.map_resolution is not None and not self.map_resolution > 0:
+            raise ValueError(f"PlannerConfig.map_resolution must be > 0 or None, got {self.map_resolution}")

@@ -19,6 +19,7 @@ bilinear interpolation of central differences, so no full gradient image is ever
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Literal
@@ -61,14 +62,14 @@ def clip_to_map(goal_xy: np.ndarray, shape: tuple[int, int], resolution: float, 
     return goal_xy / max(1.0, float(scale.max()))
 
 
-def max_pool(values: np.ndarray, pool: int) -> np.ndarray:
-    """Highest value of each ``pool`` x ``pool`` block of ``values`` [H, W] (both divisible by ``pool``)."""
+def pool_blocks(values: np.ndarray, pool: int, reduce: Callable[..., np.ndarray] = np.max) -> np.ndarray:
+    """``reduce`` over each ``pool`` x ``pool`` block of ``values`` [H, W] (both divisible by ``pool``)."""
     if pool == 1:
         return values
     h, w = values.shape
     if h % pool or w % pool:
-        raise ValueError(f"map shape {values.shape} must be divisible by geodesic_pool {pool}")
-    return values.reshape(h // pool, pool, w // pool, pool).max(axis=(1, 3))
+        raise ValueError(f"map shape {values.shape} must be divisible by the pool {pool}")
+    return reduce(values.reshape(h // pool, pool, w // pool, pool), axis=(1, 3))
 
 
 def geodesic_distance(cost: np.ndarray, resolution: float, goal_xy: np.ndarray, order: int = 1) -> np.ndarray:
@@ -149,7 +150,7 @@ def build_fields(trav: np.ndarray, resolution: float, goal_xy: np.ndarray, cfg: 
     cost = cfg.cost_untraversable * (1.0 - trav) + 1.0
     if cfg.cost_unknown:
         cost += cfg.cost_unknown * unknown
-    coarse = max_pool(cost, cfg.geodesic_pool)
+    coarse = pool_blocks(cost, cfg.geodesic_pool, np.max)
     coarse_res = resolution * cfg.geodesic_pool
     goal = clip_to_map(goal, coarse.shape, coarse_res)
     geodesic = geodesic_distance(coarse, coarse_res, goal, cfg.fmm_order)

@@ -1,7 +1,8 @@
 """``RmpPlanner``: the Planner baseline behind the ``Navigator`` interface.
 
 Per env and navigation step it builds the fields of the perceived map (``batch.planner_map``,
-yaw-aligned and centred on the robot) for the target, and runs the controller on them. It keeps
+yaw-aligned and centred on the robot; min-pooled to ``PlannerConfig.map_resolution`` if finer)
+for the target, and runs the controller on them. It keeps
 no state between steps, so ``reset`` does nothing. Envs are planned one after another on the CPU;
 the per-env cost is in ``benchmarks/bench_planner.py``.
 """
@@ -14,7 +15,7 @@ import torch
 from resnav.navigators.base import NavBatch
 from resnav.planner.config import PlannerConfig
 from resnav.planner.controller import RmpController
-from resnav.planner.fields import Fields, build_fields
+from resnav.planner.fields import Fields, build_fields, pool_blocks
 
 
 def goal_in_yaw_frame(batch: NavBatch) -> tuple[torch.Tensor, torch.Tensor]:
@@ -37,6 +38,13 @@ class RmpPlanner:
     def reset(self, env_ids: torch.Tensor) -> None:
         """Nothing to reset: the planner is memoryless."""
 
+    def input_pool(self, shape: tuple[int, ...], resolution: float) -> int:
+        """Block size that min-pools a map of ``shape`` at ``resolution`` to ``cfg.map_resolution`` (1: none)."""
+        if self.cfg.map_resolution is None or resolution >= self.cfg.map_resolution:
+            return 1
+        pool = round(self.cfg.map_resolution / resolution)
+        return pool if pool > 1 and all(k % pool == 0 for k in shape) else 1
+
     def plan(
         self,
         trav: np.ndarray,
@@ -47,6 +55,9 @@ class RmpPlanner:
         max_lin_vel: float | None = None,
     ) -> tuple[np.ndarray, Fields]:
         """Command [3] and fields for one robot: map [H, W], goal [2] in its yaw frame, twist [3]."""
+        pool = self.input_pool(trav.shape, resolution)
+        if pool > 1:
+            trav, resolution = pool_blocks(trav, pool, np.min), resolution * pool
         fields = build_fields(trav, resolution, goal_xy, self.cfg.fields)
         return self.controller(fields, goal_xy, yaw_error, twist, max_lin_vel), fields
 

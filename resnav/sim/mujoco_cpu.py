@@ -176,6 +176,11 @@ class MujocoCpuBackend:
         self._last = self._extract()
         return self._last
 
+    def physics_state(self, env_id: int) -> tuple[mujoco.MjModel, np.ndarray]:
+        """The model and full-physics state vector of one env (for rendering with ``mj_setState``)."""
+        self._check_ids(torch.tensor([env_id]))
+        return self._models[env_id], self._state0[env_id].copy()
+
     # ------------------------------------------------------------------ internals
     def rollout_raw(self, targets: np.ndarray, substeps: int, advance: bool = True) -> None:
         """Run the C rollout of all envs from their state vectors under ``targets`` [N, 12] (float64).

@@ -104,9 +104,17 @@ def add_world_geom(spec: mujoco.MjSpec, **attributes) -> mujoco.MjsGeom:
     return geom
 
 
+GROUND_RGBA = [0.55, 0.6, 0.65, 1.0]
+
+
 def _add_ground_plane(spec: mujoco.MjSpec, friction: float) -> None:
     add_world_geom(
-        spec, name="ground", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 1], friction=[friction, 0.005, 0.0001]
+        spec,
+        name="ground",
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[0, 0, 1],
+        friction=[friction, 0.005, 0.0001],
+        rgba=GROUND_RGBA,
     )
 
 
@@ -129,6 +137,7 @@ def _add_heightfield(spec: mujoco.MjSpec, terrain: HeightGrid, friction: float) 
         hfieldname="terrain",
         pos=[cx, cy, low],
         friction=[friction, 0.005, 0.0001],
+        rgba=GROUND_RGBA,
     )
 
 

@@ -49,3 +49,14 @@ class HeightGrid:
         nx, ny = round(size_x / resolution) + 1, round(size_y / resolution) + 1
         origin = (-(nx - 1) * resolution / 2, -(ny - 1) * resolution / 2)
         return cls(np.full((nx, ny), height, dtype=np.float32), resolution, origin)
+
+    def crop(self, center: tuple[float, float], half_size: float) -> HeightGrid:
+        """The square sub-grid of about ``2 * half_size`` metres around world ``center`` (clamped to the grid)."""
+        res, (x0, y0) = self.resolution, self.origin
+        i0 = max(int((center[0] - half_size - x0) / res), 0)
+        j0 = max(int((center[1] - half_size - y0) / res), 0)
+        i1 = min(int((center[0] + half_size - x0) / res) + 1, self.shape[0])
+        j1 = min(int((center[1] + half_size - y0) / res) + 1, self.shape[1])
+        if i1 - i0 < 2 or j1 - j0 < 2:
+            raise ValueError(f"crop around {center} with half size {half_size} m lies outside the grid")
+        return HeightGrid(self.heights[i0:i1, j0:j1], res, (x0 + i0 * res, y0 + j0 * res))
