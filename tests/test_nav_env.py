@@ -1,0 +1,98 @@
+"""Navigation env: observation groups, rates, command clipping, auto-reset and the NavBatch."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+import torch
+
+from resnav.envs.loco_controller import SHIPPED_POLICY_DIR
+from resnav.envs.mdp.nav_commands import NavigationGoalCfg
+from resnav.envs.navigation import NavigationEnv, NavigationEnvCfg
+from resnav.terrain import TerrainConfig
+
+DEV_POLICY = Path("/tmp/loco_policy/policy.pt")
+
+
+def loco_policy() -> str:
+    """The shipped locomotion policy, else the development one; skip when neither exists."""
+    for path in (SHIPPED_POLICY_DIR / "policy.pt", DEV_POLICY):
+        if path.exists():
+            return str(path)
+    pytest.skip("no locomotion policy (checkpoints/locomotion/policy.pt)")
+
+
+def small_cfg(**kwargs) -> NavigationEnvCfg:
+    cfg = NavigationEnvCfg(num_envs=4, terrain=TerrainConfig(num_rows=2), loco_policy=loco_policy(), nthread=2)
+    return replace(cfg, **kwargs)
+
+
+@pytest.fixture(scope="module")
+def env() -> NavigationEnv:
+    # 0.5 s episodes: every env finishes an episode within the test
+    return NavigationEnv(small_cfg(goal=NavigationGoalCfg(episode_length_s=(0.5, 0.5))), verbose=False)
+
+
+EXPECTED_DIMS = {
+    "scan": 208,
+    "proprio": 3 + 3 + 15 + 3 + 12 + 12 + 96,
+    "map": 625,
+    "nav": 3 + 2 + 2 + 1 + 1,
+    "priv_proprio": 3 + 3 + 15 + 3 + 12 + 12,
+    "ext_force": 10,
+    "priv_map": 625,
+}
+
+
+def test_observation_groups_shapes_and_finite(env: NavigationEnv) -> None:
+    for _ in range(2):
+        obs = env.get_observations()
+        assert {k: v.shape[-1] for k, v in obs.items()} == EXPECTED_DIMS
+        for name, value in obs.items():
+            assert value.shape[0] == env.num_envs
+            assert torch.isfinite(value).all(), f"group {name} has non-finite values"
+        env.step(torch.tensor([0.5, 0.0, 0.2]).expand(env.num_envs, 3))
+
+
+def test_rates_and_histories(env: NavigationEnv) -> None:
+    assert env.step_dt == pytest.approx(0.1)
+    assert env.acc_history.shape == (env.num_envs, 5, 3)
+    assert env.torque_history.shape == (env.num_envs, 8, 12)
+    # the torque history ends with the last locomotion step's substeps, in order
+    assert torch.equal(env.torque_history[:, -4:], env.state.joint_torque)
+
+
+def test_command_clipped_to_velocity_limit(env: NavigationEnv) -> None:
+    actions = torch.tensor([[3.0, 4.0, 2.0], [0.1, 0.0, -0.5], [0.0, -2.0, -3.0], [0.0, 0.0, 0.0]])
+    cmd = env.locomotion_command(actions)
+    speed = cmd[:, :2].norm(dim=1)
+    assert (speed <= env.velocity_limit + 1e-6).all()
+    assert cmd[1].tolist() == pytest.approx([0.1, 0.0, -0.5])
+    assert cmd[:, 2].abs().max() <= env.cfg.max_yaw_rate
+    # direction kept when clipped
+    assert cmd[0, 1] / cmd[0, 0] == pytest.approx(4.0 / 3.0)
+
+
+def test_auto_reset_logs_every_reward_term(env: NavigationEnv) -> None:
+    logs = {}
+    for _ in range(6):
+        _, rewards, _, extras = env.step(torch.zeros(env.num_envs, 3))
+        assert torch.isfinite(rewards).all()
+        assert not extras["time_outs"].any(), "time is observed: episode ends are true terminals"
+        logs.update(extras["log"])
+    for name in env.rewards.cfgs:
+        assert f"Episode_Reward/{name}" in logs
+    assert "Episode/success" in logs and "Curriculum/terrain_level" in logs
+    assert (env.time_left > 0).all()
+
+
+def test_nav_batch(env: NavigationEnv) -> None:
+    batch = env.nav_batch()
+    assert batch.planner_map is None and batch.policy_obs is env.get_observations()
+    assert batch.base_pos_w.shape == (4, 3) and batch.time_left.shape == (4,)
+    batch = env.nav_batch(planner_map=True)
+    assert batch.planner_map.shape == (4, 200, 200)
+    assert batch.planner_map_resolution == pytest.approx(0.04)
+    assert ((batch.planner_map >= 0) & (batch.planner_map <= 1)).all()

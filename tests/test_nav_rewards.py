@@ -1,0 +1,66 @@
+"""Navigation reward terms on a stand-in env: task terms live only in the last T_r seconds."""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import pytest
+import torch
+
+from resnav.envs.mdp import nav_rewards as r
+from resnav.envs.navigation import navigation_rewards
+
+
+def fake_env(time_left: list[float], distance: list[float], yaw_error: float = 0.0, speed: float = 0.0):
+    n = len(time_left)
+    base = torch.zeros(n, 3)
+    target = torch.zeros(n, 3)
+    target[:, 0] = torch.tensor(distance)
+    lin_vel = torch.zeros(n, 3)
+    lin_vel[:, 0] = speed
+    return SimpleNamespace(
+        time_left=torch.tensor(time_left),
+        state=SimpleNamespace(base_pos_w=base, base_lin_vel_b=lin_vel, base_quat_w=torch.tensor([[1.0, 0, 0, 0]] * n)),
+        target_pos_w=target,
+        target_yaw=torch.full((n,), yaw_error),
+        base_yaw=torch.zeros(n),
+        step_dt=0.1,
+    )
+
+
+TASK_TERMS = [name for name, t in navigation_rewards().items() if "window_s" in t.params]
+
+
+@pytest.mark.parametrize("name", TASK_TERMS)
+def test_task_terms_zero_before_the_window_and_maximal_at_the_target(name: str) -> None:
+    cfg = navigation_rewards()[name]
+    window = cfg.params["window_s"]
+    # at the target, standing, aligned: before the window / at its start / inside / last step
+    env = fake_env([window + 0.1, window, window - 0.1, 0.0], [0.0] * 4)
+    value = cfg.func(env, **cfg.params)
+    assert value[:2].tolist() == [0.0, 0.0], f"{name} pays outside the last {window} s"
+    assert torch.allclose(value[2:], torch.full((2,), 1.0 / window)), f"{name} is not maximal at the target"
+    # inside the window, farther from the target (or misaligned / moving) pays less
+    worse = fake_env([0.0], [0.3], yaw_error=0.5, speed=0.3)
+    assert float(cfg.func(worse, **cfg.params)[0]) < 1.0 / window
+
+
+def test_window_sum_equals_weight() -> None:
+    """Summed over an episode at zero error, a task term pays its weight (window / dt steps)."""
+    cfg = navigation_rewards()["position_tight"]
+    dt, steps = 0.1, 180
+    time_left = [(steps - k) * dt for k in range(1, steps + 1)]
+    value = cfg.func(fake_env(time_left, [0.0] * steps), **cfg.params)
+    assert math.isclose(float(value.sum()) * dt * cfg.weight, cfg.weight, rel_tol=1e-5)
+
+
+def test_event_and_rate_terms() -> None:
+    env = fake_env([5.0, 5.0], [3.0, 0.2])
+    assert r.time_penalty(env, radius=0.5).tolist() == [1.0, 0.0]
+    env.command = torch.tensor([[0.05, 0.0, 0.0], [0.0, 0.5, 0.0]])
+    assert r.small_command(env, min_speed=0.2, radius=1.0).tolist() == pytest.approx([0.75, 0.0])
+    assert r.heading_misalignment(env).tolist() == pytest.approx([0.0, 1.0])
+    env.actions = torch.tensor([[1.5, 0.0, 0.0], [0.3, 0.0, 0.0]])
+    env.velocity_limit = torch.tensor([1.0, 1.0])
+    assert r.overspeed(env).tolist() == pytest.approx([0.25, 0.0])
