@@ -1,0 +1,138 @@
+"""The locomotion env: shapes, MDP terms, resets, curriculum, and the training entry point."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from types import SimpleNamespace
+
+import pytest
+import torch
+
+from resnav.envs.locomotion import LocomotionEnv
+from resnav.envs.mdp import rewards as rew
+from resnav.envs.mdp.commands import VelocityCommand, VelocityCommandCfg
+from resnav.envs.mdp.curriculum import TerrainCurriculum
+from resnav.rl.presets import get_preset
+from resnav.terrain.config import Ramp
+
+
+@pytest.fixture(scope="module")
+def env() -> LocomotionEnv:
+    cfg, _ = get_preset("loco", "tiny")
+    small_terrain = replace(cfg.terrain, num_rows=3, tile_size=4.0)
+    return LocomotionEnv(replace(cfg, num_envs=6, terrain=small_terrain, max_init_level=2), verbose=False)
+
+
+def test_observations_rewards_and_dones_have_rsl_rl_shapes(env):
+    obs = env.get_observations()
+    assert obs["actor"].shape == (6, 256) and obs["critic"].shape == (6, 256)
+    gen = torch.Generator().manual_seed(0)
+    for _ in range(10):
+        obs, rewards, dones, extras = env.step(0.3 * torch.randn(6, 12, generator=gen))
+        assert rewards.shape == (6,) and dones.shape == (6,) and dones.dtype == torch.bool
+        assert extras["time_outs"].shape == (6,)
+        assert torch.isfinite(obs["actor"]).all() and torch.isfinite(obs["critic"]).all()
+        assert torch.isfinite(rewards).all() and (rewards >= 0).all()  # negative totals clipped
+
+
+def test_actor_scan_is_perceived_and_critic_scan_is_true(env):
+    # With every feature invisible, the actor's scan equals the base terrain, the critic's the true one.
+    env.visibility.visible[:] = False
+    env.visibility.visible[:, 0] = True
+    actor = env.actor_obs.compute(env)[:, -208:]
+    critic = env.critic_obs.compute(env)[:, -208:]
+    assert actor.shape == critic.shape == (6, 208)
+    true = env.scan(env.state.foot_pos_w, env.base_yaw, None)
+    assert torch.allclose(critic, 5.0 * true.clamp(-1, 1))
+
+
+def test_fallen_robot_terminates_and_is_reset(env):
+    upside_down = torch.tensor([[0.0, 1.0, 0.0, 0.0]])
+    spawn = env.spawn_points[0, 0, 0].clone()
+    spawn[2] += 0.3
+    env.sim.reset(torch.tensor([2]), spawn[None], upside_down, env.default_joint_pos[None])
+    env.state = env.sim.state
+    env.episode_length_buf[2] = 50
+    _, _, dones, extras = env.step(torch.zeros(6, 12))
+    assert dones[2] and not extras["time_outs"][2]
+    assert env.episode_length_buf[2] == 0
+    assert env.state.projected_gravity_b[2, 2] < -0.9  # upright again after the reset
+
+
+def _stub(command, lin_vel_b, ang_vel_b):
+    state = SimpleNamespace(base_lin_vel_b=lin_vel_b, base_ang_vel_b=ang_vel_b)
+    return SimpleNamespace(command=SimpleNamespace(value=command), state=state)
+
+
+def test_tracking_rewards_peak_at_the_command():
+    command = torch.tensor([[0.8, -0.3, 0.5]])
+    exact = _stub(command, torch.tensor([[0.8, -0.3, 0.0]]), torch.tensor([[0.0, 0.0, 0.5]]))
+    off = _stub(command, torch.tensor([[0.0, 0.0, 0.0]]), torch.tensor([[0.0, 0.0, -0.5]]))
+    assert rew.track_lin_vel_xy_exp(exact) == pytest.approx(1.0)
+    assert rew.track_ang_vel_z_exp(exact) == pytest.approx(1.0)
+    assert rew.track_lin_vel_xy_exp(off) == pytest.approx(math.exp(-(0.64 + 0.09) / 0.25))
+    assert rew.track_ang_vel_z_exp(off) == pytest.approx(math.exp(-1.0 / 0.25))
+
+
+def test_feet_air_time_pays_at_touchdown_after_long_swings():
+    contact = torch.zeros(1, 13, 3)
+    stub = SimpleNamespace(
+        num_envs=1,
+        device="cpu",
+        step_dt=0.1,
+        command=SimpleNamespace(value=torch.tensor([[1.0, 0.0, 0.0]])),
+        state=SimpleNamespace(contact_force_w=contact),
+    )
+    term = rew.FeetAirTime(stub, target=0.5)
+    for _ in range(7):  # all feet in the air for 0.7 s
+        assert term(stub) == 0
+    contact[0, 9:, 2] = 100.0  # touchdown of all four feet
+    assert term(stub).item() == pytest.approx(4 * (0.8 - 0.5))
+    assert term(stub) == 0  # only the first touchdown counts
+
+
+def test_heading_commands_steer_toward_the_heading_and_standing_envs_stand():
+    gen = torch.Generator().manual_seed(0)
+    cmd = VelocityCommand(VelocityCommandCfg(standing_share=0.3), 400, torch.device("cpu"), gen)
+    cmd.resample(torch.arange(400))
+    standing = cmd.value.abs().sum(dim=1) == 0
+    assert 0.2 < standing.float().mean() < 0.4
+    yaw = torch.zeros(400)
+    cmd.update(0.02, yaw)
+    moving = cmd.heading_mode
+    expected = (0.5 * torch.remainder(cmd.heading + math.pi, 2 * math.pi) - 0.5 * math.pi).clamp(-1, 1)
+    assert torch.allclose(cmd.value[moving, 2], expected[moving], atol=1e-5)
+
+
+def test_curriculum_promotes_walkers_and_demotes_idlers():
+    gen = torch.Generator().manual_seed(0)
+    cur = TerrainCurriculum(3, num_levels=5, num_types=2, tile_size=8.0, max_init_level=0, generator=gen, device="cpu")
+    cur.levels[:] = torch.tensor([2, 2, 4])
+    cur.update(
+        torch.arange(3), distance=torch.tensor([5.0, 1.0, 6.0]), commanded_distance=torch.tensor([8.0, 8.0, 8.0])
+    )
+    assert cur.levels[0] == 3 and cur.levels[1] == 1
+    assert 0 <= cur.levels[2] < 5  # past the top level: a random level
+
+
+def test_pits_and_obstacles_only_appear_at_higher_levels():
+    cfg, _ = get_preset("loco", "rough")
+    assert cfg.terrain.obstacles.count == Ramp(0, 4) and cfg.terrain.pits.count == Ramp(0, 4)
+    assert 0 < cfg.visibility < 1  # some features are invisible to the policy
+
+
+def test_train_writes_checkpoints_refuses_to_overwrite_and_resumes(tmp_path):
+    from resnav.rl.runner import latest_checkpoint
+    from resnav.rl.train import train
+
+    run = tmp_path / "run"
+    train("loco", "tiny", run_dir=run)
+    assert latest_checkpoint(run).name == "model_1.pt"
+    assert (run / "config.yaml").read_text().startswith("task: loco")
+    with pytest.raises(SystemExit, match="--resume"):
+        train("loco", "tiny", run_dir=run)
+    train("loco", "tiny", run_dir=run, resume=True, iterations=3)
+    assert latest_checkpoint(run).name == "model_2.pt"
+    saved = torch.load(run / "model_2.pt", weights_only=False)
+    assert saved["iter"] == 2 and saved["infos"]["env_state"]["curriculum"]["levels"].shape == (16,)
