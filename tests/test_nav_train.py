@@ -1,0 +1,58 @@
+"""Smoke: ``resnav train nav --preset tiny`` for 2 iterations, then drive the env with its actor."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import torch
+
+from resnav.cli import main
+from resnav.envs import loco_controller
+from resnav.envs.navigation import NavigationEnv
+from resnav.navigators.policy import PolicyNavigator
+from resnav.rl.presets import PRESETS, get_preset
+
+DEV_POLICY_DIR = Path("/tmp/loco_policy")
+
+
+@pytest.fixture
+def loco_policy(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The presets use the shipped locomotion policy; fall back to the development one."""
+    if (loco_controller.SHIPPED_POLICY_DIR / "policy.pt").exists():
+        return
+    if not (DEV_POLICY_DIR / "policy.pt").exists():
+        pytest.skip("no locomotion policy (checkpoints/locomotion/policy.pt)")
+    monkeypatch.setattr(loco_controller, "SHIPPED_POLICY_DIR", DEV_POLICY_DIR)
+
+
+def test_all_six_settings_are_presets() -> None:
+    assert {"ours", "oracle", "nopro", "noext", "nomem", "noreg", "tiny"} <= set(PRESETS["nav"])
+    ours, _ = get_preset("nav", "ours")
+    assert get_preset("nav", "oracle")[0].visibility == 1.0 and ours.visibility == 0.5
+    assert get_preset("nav", "noreg")[1]["algorithm"]["latent_loss_coef"] == 0.0
+    assert get_preset("nav", "nomem")[1]["actor"]["class_name"].endswith("NavActorMLP")
+    nopro = get_preset("nav", "nopro")[0].observations["proprio"]
+    assert nopro["joint_torque_history"].scale == 0.0 and nopro["base_lin_vel"].scale != 0.0
+    assert get_preset("nav", "noext")[0].observations["scan"]["foot_scan"].scale == 0.0
+
+
+def test_train_tiny_writes_checkpoint_and_policy_navigates(loco_policy, tmp_path: Path) -> None:
+    run_dir = tmp_path / "nav_tiny"
+    assert main(["train", "nav", "--preset", "tiny", "--run-dir", str(run_dir), "--iterations", "2"]) == 0
+    checkpoint = run_dir / "model_1.pt"
+    assert checkpoint.exists() and (run_dir / "config.yaml").exists()
+    saved = torch.load(checkpoint, weights_only=False)
+    assert "curriculum" in saved["infos"]["env_state"]
+
+    env_cfg, train_cfg = get_preset("nav", "tiny")
+    env = NavigationEnv(env_cfg, verbose=False)
+    navigator = PolicyNavigator.from_checkpoint(checkpoint, train_cfg, env.get_observations())
+    for _ in range(3):
+        actions = navigator.act(env.nav_batch())
+        assert actions.shape == (env.num_envs, 3) and torch.isfinite(actions).all()
+        _, _, dones, _ = env.step(actions)
+        navigator.reset(torch.nonzero(dones).flatten())
+    navigator.reset(torch.tensor([0, 2]))
+    h, _ = navigator.actor.get_hidden_state()
+    assert (h[:, [0, 2]] == 0).all() and (h[:, 1] != 0).any()
