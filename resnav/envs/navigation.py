@@ -159,7 +159,10 @@ class NavigationEnvCfg:
     fixed_level: int | None = None
     frictions: tuple[float, ...] = (0.5, 0.75, 1.0, 1.25)
     added_base_masses: tuple[float, ...] = (-5.0, 0.0, 5.0)
-    nthread: int | None = None
+    nthread: int | None = None  # MuJoCo rollout threads (default: one per core)
+    # torch intra-op threads: the batched MuJoCo rollout owns the cores, and torch's own pool
+    # fighting it made a step 5x slower on 2 cores (benchmarks/bench_nav_env.py); None: leave as is
+    torch_threads: int | None = 1
 
 
 class NavigationEnv(VecEnv):
@@ -168,6 +171,8 @@ class NavigationEnv(VecEnv):
     def __init__(self, cfg: NavigationEnvCfg, device: str = "cpu", verbose: bool = True) -> None:
         self.cfg = cfg
         self.device = torch.device(device)
+        if cfg.torch_threads is not None and self.device.type == "cpu":
+            torch.set_num_threads(cfg.torch_threads)
         self.num_envs = cfg.num_envs
         self.num_actions = 3
         self.loco_dt = cfg.physics.timestep * cfg.loco_decimation
