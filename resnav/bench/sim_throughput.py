@@ -44,24 +44,23 @@ def measure(
     raw_best = backend_best = float("inf")
     nthread = 1
     for _ in range(repeats):
+        raw_sim = make_standing_batch(model, envs, threads)
+        raw_best = min(raw_best, _time_steps(lambda t, sim=raw_sim: sim.rollout_raw(t, SUBSTEPS), raw_sequence, warmup))
         sim = make_standing_batch(model, envs, threads)
-        for t in raw_sequence[:warmup]:
-            sim.rollout_raw(t, SUBSTEPS)
-        start = time.perf_counter()
-        for t in raw_sequence[warmup:]:
-            sim.rollout_raw(t, SUBSTEPS)
-        raw_best = min(raw_best, time.perf_counter() - start)
-
-        sim = make_standing_batch(model, envs, threads)
-        for t in sequence[:warmup]:
-            sim.step(t, SUBSTEPS)
-        start = time.perf_counter()
-        for t in sequence[warmup:]:
-            sim.step(t, SUBSTEPS)
-        backend_best = min(backend_best, time.perf_counter() - start)
+        backend_best = min(backend_best, _time_steps(lambda t, sim=sim: sim.step(t, SUBSTEPS), sequence, warmup))
         nthread = sim.nthread
     physics_steps = envs * SUBSTEPS * steps
     return physics_steps / raw_best, physics_steps / backend_best, nthread
+
+
+def _time_steps(step, targets: list, warmup: int) -> float:
+    """Seconds to run ``step`` over ``targets[warmup:]`` after ``warmup`` untimed steps."""
+    for t in targets[:warmup]:
+        step(t)
+    start = time.perf_counter()
+    for t in targets[warmup:]:
+        step(t)
+    return time.perf_counter() - start
 
 
 def main(envs: int = 256, threads: int | None = None, steps: int = 50, as_json: bool = False) -> int:
