@@ -24,6 +24,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import numpy as np
 import torch
 from rsl_rl.env import VecEnv
 from tensordict import TensorDict
@@ -37,6 +38,7 @@ from resnav.envs.mdp import observations as obs
 from resnav.envs.mdp import terminations as term
 from resnav.envs.mdp.nav_commands import NavigationGoal, NavigationGoalCfg
 from resnav.envs.mdp.nav_curriculum import ReachCurriculum
+from resnav.envs.mdp.nav_events import randomize_base_collision
 from resnav.navigators.base import NavBatch
 from resnav.robot import DEFAULT_JOINT_POS, STAND_BASE_HEIGHT, RobotConfig
 from resnav.sim import MujocoCpuBackend, PhysicsConfig, build_world
@@ -159,6 +161,7 @@ class NavigationEnvCfg:
     fixed_level: int | None = None
     frictions: tuple[float, ...] = (0.5, 0.75, 1.0, 1.25)
     added_base_masses: tuple[float, ...] = (-5.0, 0.0, 5.0)
+    randomize_base_collision: bool = True  # a random base-box footprint per physics variant (paper IV-D)
     nthread: int | None = None  # MuJoCo rollout threads (default: one per core)
     # torch intra-op threads: the batched MuJoCo rollout owns the cores, and torch's own pool
     # fighting it made a step 5x slower on 2 cores (benchmarks/bench_nav_env.py); None: leave as is
@@ -186,6 +189,8 @@ class NavigationEnv(VecEnv):
         model = build_world(terrain=terrain.true, robot=cfg.robot, physics=cfg.physics)
         self.sim = MujocoCpuBackend(model, n, nthread=cfg.nthread)
         variants, self.variant_table = model_variants(model, cfg.frictions, cfg.added_base_masses)
+        if cfg.randomize_base_collision:
+            self.base_box_sizes = randomize_base_collision(variants, np.random.default_rng(cfg.seed))
         self.sim.set_model_variants(variants)
         self.scan = FootHeightScan(height_layers(terrain, dev))
         self.visibility = FeatureVisibility(terrain, n, seed=cfg.seed, device=dev)
