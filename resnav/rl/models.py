@@ -80,7 +80,20 @@ def _align_head(latent_dim: int, target_dim: int | None) -> nn.Module:
     return nn.Linear(latent_dim, target_dim)
 
 
-class NavActor(RNNModel):
+class _AlignedLatent:
+    """The actor side of the latent loss: ``latent`` (set by ``get_latent``) through ``align_head``."""
+
+    latent: torch.Tensor | None
+    align_head: nn.Module
+
+    def aligned_latent(self) -> torch.Tensor:
+        """The last latent mapped onto the critic's feature space (for the latent loss)."""
+        if self.latent is None:
+            raise RuntimeError(f"{type(self).__name__}.aligned_latent() before any forward pass")
+        return self.align_head(self.latent)
+
+
+class NavActor(_AlignedLatent, RNNModel):
     """Recurrent actor: encoders and mixing layer before rsl-rl's RNN, its MLP head after.
 
     Extra config keys (beyond ``RNNModel``'s): ``encoders`` (group -> hidden widths), ``mix_dim``
@@ -130,12 +143,6 @@ class NavActor(RNNModel):
         self.latent = self.rnn(x, masks, hidden_state).squeeze(0)
         return self.latent
 
-    def aligned_latent(self) -> torch.Tensor:
-        """The last latent mapped onto the critic's feature space (for the latent loss)."""
-        if self.latent is None:
-            raise RuntimeError("NavActor.aligned_latent() before any forward pass")
-        return self.align_head(self.latent)
-
     def as_jit(self) -> nn.Module:
         return _JitLSTMActor(self)
 
@@ -143,7 +150,7 @@ class NavActor(RNNModel):
         return _OnnxLSTMActor(self)
 
 
-class NavActorMLP(MLPModel):
+class NavActorMLP(_AlignedLatent, MLPModel):
     """The NoMem actor: ``NavActor`` with its LSTM replaced by one MLP layer of the same width."""
 
     def __init__(
@@ -178,8 +185,6 @@ class NavActorMLP(MLPModel):
     ) -> torch.Tensor:
         self.latent = self.memory(self.encoder(super().get_latent(obs)))
         return self.latent
-
-    aligned_latent = NavActor.aligned_latent
 
     def as_jit(self) -> nn.Module:
         return _ExportedFeedForward(self)
