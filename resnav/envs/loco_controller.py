@@ -44,7 +44,9 @@ class LocomotionController:
         self.view = _LocoView(host, host.num_envs, host.device)
         self.obs = ObservationGroup("locomotion", default_observations(perceived=True, noise=False), self.view)
 
+    @torch.inference_mode()
     def reset(self, env_ids: torch.Tensor) -> None:
+        """Forget the last action of ``env_ids`` (it is an input of the policy)."""
         self.view.actions[env_ids] = 0.0
 
     @torch.inference_mode()

@@ -1,0 +1,52 @@
+"""The shipped locomotion policy: it stands, walks where it is told, and survives missteps."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import pytest
+import torch
+
+from resnav.envs.loco_controller import SHIPPED_POLICY_DIR
+from resnav.envs.locomotion import LocomotionEnv
+from resnav.eval.loco import eval_env_cfg
+
+POLICY = SHIPPED_POLICY_DIR / "policy.pt"
+pytestmark = pytest.mark.skipif(not POLICY.exists(), reason="no shipped locomotion policy")
+
+
+@pytest.fixture(scope="module")
+def policy():
+    return torch.jit.load(str(POLICY)).eval()
+
+
+def _run(policy, command: tuple[float, float, float], seconds: float, level: int = 0, envs: int = 4):
+    cfg = eval_env_cfg(num_envs=envs, seed=1, level=level, duration_s=seconds)
+    cfg = replace(cfg, terrain=replace(cfg.terrain, num_rows=max(level + 1, 2)))
+    env = LocomotionEnv(cfg, verbose=False)
+    env.command.cfg.resample_time_s = 1e9
+    target = torch.tensor(command).repeat(envs, 1)
+    env.command.value[:] = target
+    obs = env.get_observations()
+    velocities, failed = [], torch.zeros(envs, dtype=torch.bool)
+    with torch.inference_mode():
+        for _ in range(int(seconds / env.step_dt)):
+            env.command.value[:] = target
+            obs, _, dones, extras = env.step(policy(obs["actor"]))
+            failed |= dones & ~extras["time_outs"]
+            velocities.append(torch.cat([env.state.base_lin_vel_b[:, :2], env.state.base_ang_vel_b[:, 2:]], dim=1))
+    return torch.stack(velocities), failed
+
+
+def test_stands_still_on_a_zero_command(policy):
+    velocities, failed = _run(policy, (0.0, 0.0, 0.0), seconds=4.0)
+    assert not failed.any()
+    assert velocities[-50:, :, :2].norm(dim=-1).mean() < 0.15
+
+
+@pytest.mark.parametrize("command", [(0.8, 0.0, 0.0), (-0.5, 0.0, 0.0), (0.0, 0.5, 0.0), (0.0, 0.0, 0.8)])
+def test_walks_where_it_is_told(policy, command):
+    velocities, failed = _run(policy, command, seconds=4.0)
+    assert not failed.any()
+    achieved = velocities[-100:].mean(dim=(0, 1))  # the last 2 s
+    assert torch.allclose(achieved, torch.tensor(command), atol=0.25), f"commanded {command}, achieved {achieved}"
