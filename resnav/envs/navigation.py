@@ -48,7 +48,9 @@ from resnav.terrain import (
     POLICY_MAP,
     FeatureVisibility,
     FootHeightScan,
+    Terrain,
     TerrainConfig,
+    TraversabilityLayers,
     TraversabilityMap,
     generate_terrain,
     height_layers,
@@ -155,6 +157,8 @@ class NavigationEnvCfg:
     critic_groups: tuple[str, ...] = CRITIC_GROUPS
     rewards: dict[str, RewTerm] = field(default_factory=navigation_rewards)
     visibility: float = 0.5  # share of features the robot perceives (per episode draw)
+    visibility_exact: bool = False  # exactly round(visibility * n) features visible (else each with p = visibility)
+    visibility_per_group: bool = False  # count the exact share within each feature group (a course lane)
     success_radius: float = 0.5  # "reached the target": planar distance at the episode's end [m]
     curriculum: bool = True
     max_init_level: int = 3
@@ -184,8 +188,8 @@ class NavigationEnv(VecEnv):
         n, dev = self.num_envs, self.device
 
         # Terrain, physics, perception.
-        self.training_terrain = generate_terrain(cfg.terrain)
-        terrain = self.training_terrain.terrain
+        terrain, layers = self._build_terrain()
+        self.terrain, self.terrain_layers = terrain, layers
         model = build_world(terrain=terrain.true, robot=cfg.robot, physics=cfg.physics)
         self.sim = MujocoCpuBackend(model, n, nthread=cfg.nthread)
         variants, self.variant_table = model_variants(model, cfg.frictions, cfg.added_base_masses)
@@ -193,15 +197,15 @@ class NavigationEnv(VecEnv):
             self.base_box_sizes = randomize_base_collision(variants, np.random.default_rng(cfg.seed))
         self.sim.set_model_variants(variants)
         self.scan = FootHeightScan(height_layers(terrain, dev))
-        self.visibility = FeatureVisibility(terrain, n, seed=cfg.seed, device=dev)
+        self.visibility = FeatureVisibility(
+            terrain, n, cfg.visibility_exact, cfg.visibility_per_group, seed=cfg.seed, device=dev
+        )
         self.no_features = torch.zeros(n, terrain.num_features + 1, dtype=torch.bool, device=dev)
         self.no_features[:, 0] = True
-        self.policy_map = TraversabilityMap(terrain, self.training_terrain.layers, POLICY_MAP, device=dev)
+        self.policy_map = TraversabilityMap(terrain, layers, POLICY_MAP, device=dev)
         self._planner_map: TraversabilityMap | None = None
         origin = torch.tensor(terrain.true.origin, device=dev)
         self.terrain_bounds = (origin, origin + torch.tensor(terrain.true.size, device=dev))
-        self.spawn_points = torch.as_tensor(self.training_terrain.spawn_points, dtype=torch.float32, device=dev)
-        self.target_points = torch.as_tensor(self.training_terrain.target_points, dtype=torch.float32, device=dev)
         self.curriculum = ReachCurriculum(
             n,
             cfg.terrain.num_rows,
@@ -321,8 +325,8 @@ class NavigationEnv(VecEnv):
         grid = None
         if planner_map:
             if self._planner_map is None:
-                t = self.training_terrain
-                self._planner_map = TraversabilityMap(t.terrain, t.layers, PLANNER_MAP, device=self.device)
+                spec, dev = PLANNER_MAP, self.device
+                self._planner_map = TraversabilityMap(self.terrain, self.terrain_layers, spec, device=dev)
             grid = self._planner_map(self.state.base_pos_w, self.base_yaw, self.visibility.visible)
         return NavBatch(
             base_pos_w=self.state.base_pos_w,
@@ -337,6 +341,32 @@ class NavigationEnv(VecEnv):
             planner_map=grid,
             planner_map_resolution=PLANNER_MAP.cell_size,
         )
+
+    # ------------------------------------------------------------------ episodes (overridable)
+    def _build_terrain(self) -> tuple[Terrain, TraversabilityLayers]:
+        """The training terrain; sets ``training_terrain`` and the [rows, cols, P, 3] spawn and target points.
+
+        An evaluation env (``resnav.eval.course_env``) builds a test course here instead.
+        """
+        self.training_terrain = generate_terrain(self.cfg.terrain)
+        t, dev = self.training_terrain, self.device
+        self.spawn_points = torch.as_tensor(t.spawn_points, dtype=torch.float32, device=dev)
+        self.target_points = torch.as_tensor(t.target_points, dtype=torch.float32, device=dev)
+        return t.terrain, t.layers
+
+    def _draw_spawn(self, env_ids: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Spawn ground points [n, 3] and base yaws [n] of ``env_ids``: a random point of each env's
+        curriculum tile, facing a random way."""
+        n = len(env_ids)
+        levels, types = self.curriculum.levels[env_ids], self.curriculum.types[env_ids]
+        choice = torch.randint(0, self.spawn_points.shape[2], (n,), generator=self.gen, device=self.device)
+        yaw = (2 * torch.rand(n, generator=self.gen, device=self.device) - 1) * math.pi
+        return self.spawn_points[levels, types, choice], yaw
+
+    def _draw_goal(self, env_ids: torch.Tensor, spawn: torch.Tensor) -> None:
+        """Target, speed limit and episode length of ``env_ids`` (spawned at ``spawn`` [n, 3])."""
+        levels, types = self.curriculum.levels[env_ids], self.curriculum.types[env_ids]
+        self.goal.resample(env_ids, spawn, self.target_points[levels, types])
 
     # ------------------------------------------------------------------ internals
     def _compute_observations(self) -> TensorDict:
@@ -378,19 +408,16 @@ class NavigationEnv(VecEnv):
 
     def _reset_envs(self, env_ids: torch.Tensor) -> None:
         n = len(env_ids)
-        levels, types = self.curriculum.levels[env_ids], self.curriculum.types[env_ids]
-        choice = torch.randint(0, self.spawn_points.shape[2], (n,), generator=self.gen, device=self.device)
-        spawn = self.spawn_points[levels, types, choice]
+        spawn, yaw = self._draw_spawn(env_ids)
         pos = spawn.clone()
         pos[:, 2] += STAND_BASE_HEIGHT + 0.05
-        yaw = (2 * torch.rand(n, generator=self.gen, device=self.device) - 1) * math.pi
         joints = self.default_joint_pos.expand(n, -1)
         self.sim.reset(env_ids, pos, quat_from_yaw(yaw), joints)
         variant = torch.randint(0, len(self.variant_table), (n,), generator=self.gen, device=self.device)
         self.sim.assign_model_variant(env_ids, variant)
         self.state = self.sim.state
         self.visibility.resample(env_ids, self.cfg.visibility)
-        self.goal.resample(env_ids, spawn, self.target_points[levels, types])
+        self._draw_goal(env_ids, spawn)
         self.episode_length_buf[env_ids] = 0
         self.actions[env_ids] = 0.0
         self.prev_actions[env_ids] = 0.0
