@@ -14,8 +14,8 @@ from resnav.terrain import TerrainConfig
 def ppo_mlp_cfg(hidden: list[int], steps: int, iterations: int, save_interval: int) -> dict:
     """legged_gym's PPO settings for an MLP actor-critic (rsl-rl-lib 5.x config dict).
 
-    Deviation: initial action std 0.5 (legged_gym: 1.0); flailing robots cost 3-4x more
-    contact physics, which on two CPU cores is the training budget.
+    The initial action std is legged_gym's 1.0: with 0.5 the policy learned to stand but never
+    found a stepping gait (feet in contact 97 % of the time after 10 M steps).
     """
     return {
         "num_steps_per_env": steps,
@@ -42,7 +42,7 @@ def ppo_mlp_cfg(hidden: list[int], steps: int, iterations: int, save_interval: i
             "hidden_dims": hidden,
             "activation": "elu",
             "obs_normalization": True,
-            "distribution_cfg": {"class_name": "GaussianDistribution", "init_std": 0.5},
+            "distribution_cfg": {"class_name": "GaussianDistribution", "init_std": 1.0},
         },
         "critic": {"class_name": "MLPModel", "hidden_dims": hidden, "activation": "elu", "obs_normalization": True},
     }
