@@ -14,6 +14,18 @@ def _bench_sim(args: argparse.Namespace) -> int:
     return bench_sim_main(envs=args.envs, threads=args.threads, steps=args.steps, as_json=args.json)
 
 
+def _bench_latency(args: argparse.Namespace) -> int:
+    from resnav.deploy.latency import main as bench_latency_main
+
+    return bench_latency_main(setting=args.setting, calls=args.calls, as_json=args.json)
+
+
+def _export(args: argparse.Namespace) -> int:
+    from resnav.deploy.export import main as export_main
+
+    return export_main(args.setting, args.out, args.checkpoint, args.loco_policy, args.steps)
+
+
 def _terrain_preview(args: argparse.Namespace) -> int:
     from resnav.terrain.pictures import preview_png
 
@@ -41,6 +53,46 @@ def _eval_loco(args: argparse.Namespace) -> int:
     return eval_loco_main(args.checkpoint, args.envs, args.seed, args.level, args.json)
 
 
+def _eval_nav(args: argparse.Namespace) -> int:
+    from resnav.eval.nav import main as eval_nav_main
+
+    return eval_nav_main(
+        settings=args.settings,
+        seeds=args.seeds,
+        robots=args.robots,
+        as_json=args.json,
+        envs=args.test_envs,
+        episode_s=args.episode_s,
+        out=args.out,
+        checkpoints=args.checkpoints,
+        allow_untrained=args.allow_untrained,
+        loco_policy=args.loco_policy,
+    )
+
+
+def _demo(args: argparse.Namespace) -> int:
+    from resnav.eval.demo import main as demo_main
+
+    return demo_main(
+        robots=args.robots,
+        allow_untrained=args.allow_untrained,
+        checkpoints=args.checkpoints,
+        loco_policy=args.loco_policy,
+        episode_s=args.episode_s,
+        video=not args.no_video,
+        out=args.out,
+    )
+
+
+def _add_nav_eval_options(parser: argparse.ArgumentParser) -> None:
+    """Options shared by ``resnav eval`` and ``resnav demo``."""
+    parser.add_argument("--checkpoints", type=Path, default=None, help="default: checkpoints/navigation")
+    parser.add_argument(
+        "--allow-untrained", action="store_true", help="use an untrained actor where a checkpoint is missing"
+    )
+    parser.add_argument("--loco-policy", default=None, help="TorchScript locomotion policy (default: shipped)")
+
+
 def _play_loco(args: argparse.Namespace) -> int:
     from resnav.eval.play import main as play_main
 
@@ -60,6 +112,24 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--steps", type=int, default=50, help="policy steps (4 physics substeps each) to time")
     sim.add_argument("--json", action="store_true", help="print one JSON object")
     sim.set_defaults(func=_bench_sim)
+    latency = bench.add_parser("latency", help="batch-1 navigation policy latency on 1 CPU thread (torch, ONNX)")
+    latency.add_argument("--setting", default="ours", help="nav preset whose architecture is timed")
+    latency.add_argument("--calls", type=int, default=1000, help="timed calls after warm-up")
+    latency.add_argument("--json", action="store_true", help="print one JSON object")
+    latency.set_defaults(func=_bench_latency)
+
+    export = groups.add_parser("export", help="export a navigation policy to ONNX (checked in onnxruntime)")
+    export.add_argument("--setting", default="ours", help="nav preset: ours, oracle, nopro, noext, nomem, noreg")
+    export.add_argument("--out", type=Path, required=True, help="output .onnx (never overwritten)")
+    export.add_argument(
+        "--checkpoint",
+        type=Path,
+        default=None,
+        help="model_<it>.pt or run dir (default: checkpoints/navigation/<setting>/)",
+    )
+    export.add_argument("--loco-policy", type=Path, default=None, help="locomotion TorchScript for the check rollout")
+    export.add_argument("--steps", type=int, default=200, help="navigation steps of the torch/ONNX check rollout")
+    export.set_defaults(func=_export)
 
     train = groups.add_parser("train", help="train a policy with PPO (rsl-rl-lib)")
     train.add_argument("task", choices=["loco", "nav"])
@@ -70,7 +140,24 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--seed", type=int, default=None)
     train.set_defaults(func=_train)
 
-    evaluate = groups.add_parser("eval", help="evaluate policies").add_subparsers(dest="command", required=True)
+    evaluate_parser = groups.add_parser(
+        "eval",
+        help="evaluate policies: without a subcommand, the navigation evaluation (Table I)",
+        description="Navigation evaluation: every setting x seed x test environment into results/<timestamp>/. "
+        "`resnav eval loco` evaluates the locomotion policy instead.",
+    )
+    evaluate_parser.add_argument("--settings", default="ours,oracle,planner", help="comma-separated settings")
+    evaluate_parser.add_argument("--seeds", default="0,1,2", help="training seeds (the Planner: evaluation seeds)")
+    evaluate_parser.add_argument("--robots", type=int, default=100, help="robots per run (one per course lane)")
+    evaluate_parser.add_argument(
+        "--envs", dest="test_envs", default=None, help="test environments, e.g. Obstacles-50,Pits-0 (default: all six)"
+    )
+    evaluate_parser.add_argument("--episode-s", type=float, default=18.0, help="episode length [s]")
+    evaluate_parser.add_argument("--out", type=Path, default=None, help="output folder (default: results/<timestamp>)")
+    evaluate_parser.add_argument("--json", action="store_true", help="print one JSON object")
+    _add_nav_eval_options(evaluate_parser)
+    evaluate_parser.set_defaults(func=_eval_nav)
+    evaluate = evaluate_parser.add_subparsers(dest="command", required=False)
     eval_loco = evaluate.add_parser("loco", help="velocity tracking of the locomotion policy")
     eval_loco.add_argument("--checkpoint", type=Path, default=None, help="TorchScript policy (default: shipped)")
     eval_loco.add_argument("--envs", type=int, default=256)
@@ -87,6 +174,14 @@ def build_parser() -> argparse.ArgumentParser:
     play_loco.add_argument("--seed", type=int, default=0)
     play_loco.add_argument("--level", type=int, default=5)
     play_loco.set_defaults(func=_play_loco)
+
+    demo = groups.add_parser("demo", help="Ours against the Planner at 0 % visibility: table, PNG and MP4")
+    demo.add_argument("--robots", type=int, default=10, help="robots per course (one per lane)")
+    demo.add_argument("--episode-s", type=float, default=18.0, help="episode length [s]")
+    demo.add_argument("--no-video", action="store_true", help="skip the MP4")
+    demo.add_argument("--out", type=Path, default=None, help="output folder (default: output/demo_<timestamp>)")
+    _add_nav_eval_options(demo)
+    demo.set_defaults(func=_demo)
 
     terrain = groups.add_parser("terrain", help="terrain pictures").add_subparsers(dest="command", required=True)
     preview = terrain.add_parser("preview", help="PNG of the training terrain and the test courses")

@@ -1,0 +1,95 @@
+"""``resnav eval``: the navigation evaluation of the paper (Sec. IV-C, Table I, ablation figure).
+
+Runs every setting x seed x test environment and writes ``results/<timestamp>/`` (see
+``resnav.eval.report``). With ``as_json`` it prints one JSON object, the per-seed table.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import sys
+import time
+from pathlib import Path
+
+import mujoco
+import torch
+
+from resnav.eval.course_env import EvalConfig, parse_test_envs
+from resnav.eval.metrics import MetricsConfig
+from resnav.eval.report import claim_dir, json_summary, new_results_dir, write_report
+from resnav.eval.runner import RunResult, evaluate
+from resnav.eval.settings import MissingCheckpointError, check_checkpoints, parse_settings
+
+
+def parse_seeds(text: str) -> tuple[int, ...]:
+    try:
+        seeds = tuple(dict.fromkeys(int(s) for s in text.split(",")))
+    except ValueError:
+        raise ValueError(f"--seeds must be comma-separated integers, e.g. 0,1,2; got {text!r}") from None
+    if not seeds or min(seeds) < 0:
+        raise ValueError(f"--seeds must be non-negative integers, got {text!r}")
+    return seeds
+
+
+def run_evaluation(
+    settings: tuple[str, ...],
+    seeds: tuple[int, ...],
+    cfg: EvalConfig,
+    envs: str | None = None,
+    out: Path | None = None,
+    results_root: Path = Path("results"),
+    checkpoints: Path | None = None,
+    allow_untrained: bool = False,
+    progress: bool = True,
+    on_step=None,
+    prefix: str = "",
+) -> tuple[Path, list[RunResult]]:
+    """Check the checkpoints, claim the output folder, run, write every file; returns (folder, results)."""
+    if not allow_untrained:
+        check_checkpoints(settings, seeds, checkpoints)
+    specs = parse_test_envs(envs)
+    out_dir = claim_dir(out) if out is not None else new_results_dir(results_root, prefix)
+    start = time.perf_counter()
+    results = evaluate(settings, seeds, specs, cfg, checkpoints, allow_untrained, MetricsConfig(), progress, on_step)
+    meta = {
+        "argv": sys.argv,
+        "settings": list(settings),
+        "seeds": list(seeds),
+        "allow_untrained": allow_untrained,
+        "wall_s": round(time.perf_counter() - start, 1),
+        "created": time.strftime("%Y-%m-%d %H:%M:%S"),
+        "versions": {"python": platform.python_version(), "torch": torch.__version__, "mujoco": mujoco.__version__},
+    }
+    write_report(out_dir, results, cfg, meta)
+    return out_dir, results
+
+
+def main(
+    settings: str = "ours,oracle,planner",
+    seeds: str = "0,1,2",
+    robots: int = 100,
+    as_json: bool = False,
+    envs: str | None = None,
+    episode_s: float = 18.0,
+    out: Path | None = None,
+    checkpoints: Path | None = None,
+    allow_untrained: bool = False,
+    loco_policy: str | None = None,
+) -> int:
+    try:
+        names, seed_list = parse_settings(settings), parse_seeds(seeds)
+        if robots < 1 or episode_s <= 0:
+            raise ValueError(f"--robots must be >= 1 and --episode-s > 0, got {robots} and {episode_s}")
+        cfg = EvalConfig(num_robots=robots, episode_s=episode_s, loco_policy=loco_policy)
+        out_dir, results = run_evaluation(
+            names, seed_list, cfg, envs, out, checkpoints=checkpoints, allow_untrained=allow_untrained
+        )
+    except (ValueError, MissingCheckpointError, FileExistsError, FileNotFoundError) as err:
+        raise SystemExit(f"resnav eval: {err}") from None
+    if as_json:
+        print(json.dumps(json_summary(results)))
+    else:
+        print((out_dir / "table1.md").read_text())
+        print(f"wrote {out_dir}/")
+    return 0

@@ -1,0 +1,183 @@
+"""Evaluation outputs in a fresh folder: JSON, CSV, Markdown Table I and the figures.
+
+``write_report(out_dir, results, meta)`` writes
+
+- ``results.json``: the configuration, every run's summary and per-robot metrics, the per-seed
+  table (``envs``, the object ``resnav eval --json`` prints) and the p-values;
+- ``runs.csv`` (one row per run) and ``robots.csv`` (one row per robot and run);
+- ``table1.md``: Table I (Oracle, Ours, p-value, Planner per metric) and every setting's means;
+- ``ablation.png``, ``trajectories_<env>.png`` (first seed) and ``trajectories.npz`` (all paths).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import time
+from collections.abc import Sequence
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+
+from resnav.eval.course_env import EvalConfig, test_course
+from resnav.eval.figures import ablation_png, trajectories_png
+from resnav.eval.runner import RunResult
+from resnav.eval.settings import PLANNER, SETTINGS, TABLE_SETTINGS
+from resnav.eval.stats import METRICS, SeedTable, mean_std, ours_vs_oracle, per_seed
+
+
+def new_results_dir(root: Path | str = "results", prefix: str = "") -> Path:
+    """A new ``<root>/<prefix><timestamp>`` folder; never an existing one (a suffix is added if taken)."""
+    root, stamp = Path(root), time.strftime("%Y%m%d-%H%M%S")
+    for k in range(100):
+        path = root / f"{prefix}{stamp}{'' if k == 0 else f'-{k}'}"
+        try:
+            path.mkdir(parents=True, exist_ok=False)
+            return path
+        except FileExistsError:
+            continue
+    raise FileExistsError(f"no free results folder for {root / (prefix + stamp)} (tried 100 suffixes)")
+
+
+def claim_dir(path: Path | str) -> Path:
+    """Create ``path`` for results; refuse a folder that exists and is not empty."""
+    path = Path(path)
+    if path.exists() and any(path.iterdir()):
+        raise FileExistsError(f"{path} exists and is not empty; refusing to overwrite earlier results")
+    path.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+def ordered_settings(results: Sequence[RunResult]) -> list[str]:
+    present = {r.key.setting for r in results}
+    return [s for s in SETTINGS if s in present]
+
+
+def ordered_envs(results: Sequence[RunResult]) -> list[str]:
+    return list(dict.fromkeys(r.key.env.name for r in results))
+
+
+def _fmt(metric: str, values: Sequence[float] | None) -> str:
+    if not values:
+        return "—"
+    mean, std = mean_std(values)
+    scale, digits = (100.0, 1) if metric == "success" else (1.0, 1 if metric == "time" else 2)
+    return f"{scale * mean:.{digits}f} ± {scale * std:.{digits}f}"
+
+
+def _fmt_p(p: float | None) -> str:
+    return "n/a" if p is None else ("<0.001" if p < 0.001 else f"{p:.3f}")
+
+
+def table1_markdown(table: SeedTable, envs: Sequence[str], settings: Sequence[str]) -> str:
+    """Table I (one block per metric: Oracle, Ours, p-value, Planner) and every setting's means, as Markdown."""
+    p_values = ours_vs_oracle(table)
+    names = {"success": "Success rate (%)", "collisions": "Avg. base collisions", "time": "Avg. time cost (s)"}
+    lines = [
+        "# Table I: comparison in simulation",
+        "",
+        "Mean ± std across seeds; p: one-sided Welch t-test that Ours is better than Oracle.",
+    ]
+    for m in METRICS:
+        lines += ["", f"## {names[m]}", "", "| Environment | Oracle | Ours | p | Planner |", "|---|---|---|---|---|"]
+        for env in envs:
+            if m == "collisions" and env.startswith("Pits"):
+                continue  # the paper: base collisions apply to obstacles only (all values are in runs.csv)
+            row = table.get(env, {})
+            oracle, ours, planner = (row.get(s, {}).get(m) for s in TABLE_SETTINGS)
+            p = _fmt_p(p_values[env][m]) if ours and oracle else "—"
+            lines.append(f"| {env} | {_fmt(m, oracle)} | {_fmt(m, ours)} | {p} | {_fmt(m, planner)} |")
+    lines += ["", "## All settings", ""]
+    header = ["Environment", "Setting", "Seeds", *(names[m] for m in METRICS)]
+    lines += ["| " + " | ".join(header) + " |", "|---" * len(header) + "|"]
+    for env in envs:
+        for s in settings:
+            if s in table.get(env, {}):
+                vals = table[env][s]
+                cells = [_fmt(m, vals[m]) for m in METRICS]
+                lines.append(f"| {env} | {s} | {len(vals['success'])} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def json_summary(results: Sequence[RunResult]) -> dict:
+    """``{"envs": {env: {setting: {"success": [rate per seed], "collisions": [...], "time": [...]}}}}``."""
+    return {"envs": per_seed(results)}
+
+
+def _run_record(r: RunResult) -> dict:
+    return {
+        "setting": r.key.setting,
+        "seed": r.key.seed,
+        "env": r.key.env.name,
+        "source": r.source,
+        "wall_s": round(r.wall_s, 2),
+        "summary": r.summary,
+        "robots": {k: v.tolist() for k, v in r.metrics.items()} | {"lane": r.lanes.tolist()},
+    }
+
+
+def write_csv(out_dir: Path, results: Sequence[RunResult]) -> tuple[Path, Path]:
+    runs_csv, robots_csv = out_dir / "runs.csv", out_dir / "robots.csv"
+    with runs_csv.open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["setting", "seed", "env", "success_rate", "collisions_mean", "time_mean", "fall_rate", "source"])
+        for r in results:
+            s, head = r.summary, [r.key.setting, r.key.seed, r.key.env.name]
+            w.writerow([*head, s["success"], s["collisions"], s["time"], s["fell"], r.source])
+    with robots_csv.open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["setting", "seed", "env", "robot", "lane", "success", "collisions", "time", "fell"])
+        for r in results:
+            m, head = r.metrics, [r.key.setting, r.key.seed, r.key.env.name]
+            rows = zip(r.lanes, m["success"], m["collisions"], m["time"], m["fell"], strict=True)
+            for n, (lane, ok, hits, t, fell) in enumerate(rows):
+                w.writerow([*head, n, int(lane), int(ok), int(hits), float(t), int(fell)])
+    return runs_csv, robots_csv
+
+
+def write_report(
+    out_dir: Path, results: Sequence[RunResult], cfg: EvalConfig, meta: dict | None = None, figures: bool = True
+) -> list[Path]:
+    """Every output file of an evaluation into ``out_dir`` (which must exist); returns their paths.
+
+    ``meta`` (command line, versions, timing) is stored in ``results.json`` beside ``cfg``.
+    """
+    if not results:
+        raise ValueError("write_report needs at least one run")
+    out_dir = Path(out_dir)
+    table, envs, settings = per_seed(results), ordered_envs(results), ordered_settings(results)
+    written = []
+
+    path = out_dir / "results.json"
+    record = {
+        "meta": meta or {},
+        "eval": asdict(cfg) | {"lanes": cfg.lanes},
+        "envs": table,
+        "p_values_ours_vs_oracle": ours_vs_oracle(table),
+        "runs": [_run_record(r) for r in results],
+    }
+    path.write_text(json.dumps(record, indent=1))
+    written.append(path)
+    written += write_csv(out_dir, results)
+    path = out_dir / "table1.md"
+    path.write_text(table1_markdown(table, envs, settings))
+    written.append(path)
+    path = out_dir / "trajectories.npz"
+    np.savez_compressed(path, **{r.key.label.replace("/", "__"): r.traj.pos.astype(np.float32) for r in results})
+    written.append(path)
+    if not figures:
+        return written
+
+    path = out_dir / "ablation.png"
+    ablation_png(path, table, [s for s in settings if s != PLANNER] + ([PLANNER] if PLANNER in settings else []), envs)
+    written.append(path)
+    first_seed = min(r.key.seed for r in results)
+    for env in envs:
+        runs = [r for r in results if r.key.env.name == env and r.key.seed == first_seed]
+        course = test_course(runs[0].key.env.kind, cfg.lanes, cfg.course_seed)
+        path = out_dir / f"trajectories_{env}.png"
+        title = f"{env}, seed {first_seed}: {len(runs[0].lanes)} robots per setting, {cfg.episode_s:g} s episode"
+        trajectories_png(path, course, runs, title)
+        written.append(path)
+    return written

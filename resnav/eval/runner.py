@@ -1,0 +1,142 @@
+"""Run every setting x seed x test environment: one 18 s episode of all robots per run.
+
+For a seed ``k`` the learned settings use their policy of training seed ``k``; the Planner runs
+once per ``k``. All runs with the same seed and test environment share the course, the starts,
+the targets and the visible features (checked here), and torch's global generator is seeded with
+``k`` for each run (observation noise, untrained actors) inside ``torch.random.fork_rng``.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from resnav.envs.mdp.contacts import BASE_ID
+from resnav.eval.course_env import CourseEnv, EvalConfig, TestEnvSpec, course_env_cfg, test_course
+from resnav.eval.metrics import MetricsConfig, Trajectories, robot_metrics, summarize
+from resnav.eval.settings import PLANNER, env_config, load_navigator
+from resnav.navigators.base import Navigator
+
+BASE_CONTACT_FORCE = 1.0  # [N] base contact counts above this peak force in a step (as the collision reward)
+
+
+@dataclass(frozen=True)
+class RunKey:
+    setting: str
+    seed: int
+    env: TestEnvSpec
+
+    @property
+    def label(self) -> str:
+        return f"{self.setting}/seed_{self.seed}/{self.env.name}"
+
+
+StepHook = Callable[[RunKey, CourseEnv, int], None]
+
+
+@dataclass
+class RunResult:
+    """One run: its trajectories, per-robot metrics, the robots' lanes and visibility [N, F + 1]."""
+
+    key: RunKey
+    source: str  # checkpoint path, "untrained" or the planner
+    traj: Trajectories
+    metrics: dict[str, np.ndarray]
+    lanes: np.ndarray
+    visible: np.ndarray
+    wall_s: float
+
+    @property
+    def summary(self) -> dict[str, float]:
+        return summarize(self.metrics)
+
+
+@torch.inference_mode()
+def run_episode(
+    env: CourseEnv, navigator: Navigator, planner_map: bool, on_step: Callable[[int], None] | None = None
+) -> Trajectories:
+    """Drive all robots for the env's episode; ``on_step(t)`` sees the state after step t (0: the start)."""
+    n, steps = env.num_envs, env.episode_steps
+    navigator.reset(torch.arange(n, device=env.device))
+    pos, yaw = [env.state.base_pos_w[:, :2].clone()], [env.base_yaw.clone()]
+    contact, fell = [], []
+    if on_step:
+        on_step(0)
+    for t in range(steps):
+        env.step(navigator.act(env.nav_batch(planner_map=planner_map)))
+        pos.append(env.state.base_pos_w[:, :2].clone())
+        yaw.append(env.base_yaw.clone())
+        contact.append(env.contact_peak[:, BASE_ID] > BASE_CONTACT_FORCE)
+        fell.append(env.terminated.clone())
+        if on_step:
+            on_step(t + 1)
+    return Trajectories(
+        pos=torch.stack(pos).cpu().numpy().astype(np.float64),
+        yaw=torch.stack(yaw).cpu().numpy().astype(np.float64),
+        base_contact=torch.stack(contact).cpu().numpy(),
+        fell=torch.stack(fell).cpu().numpy(),
+        target=env.target_pos_w[:, :2].cpu().numpy().astype(np.float64),
+        dt=env.step_dt,
+    )
+
+
+def run_one(
+    key: RunKey,
+    cfg: EvalConfig,
+    checkpoints: Path | None = None,
+    allow_untrained: bool = False,
+    metrics_cfg: MetricsConfig | None = None,
+    on_step: StepHook | None = None,
+) -> RunResult:
+    """One setting on one test environment with one seed."""
+    start = time.perf_counter()
+    course = test_course(key.env.kind, cfg.lanes, cfg.course_seed)
+    with torch.random.fork_rng():
+        torch.manual_seed(key.seed)
+        env = CourseEnv(course, course_env_cfg(env_config(key.setting), key.env, key.seed, cfg))
+        navigator, source = load_navigator(key.setting, key.seed, env.get_observations(), checkpoints, allow_untrained)
+        torch.manual_seed(key.seed)
+        hook = (lambda t: on_step(key, env, t)) if on_step else None
+        traj = run_episode(env, navigator, planner_map=key.setting == PLANNER, on_step=hook)
+    return RunResult(
+        key=key,
+        source=source,
+        traj=traj,
+        metrics=robot_metrics(traj, metrics_cfg),
+        lanes=env.lane.cpu().numpy(),
+        visible=env.visibility.visible.cpu().numpy(),
+        wall_s=time.perf_counter() - start,
+    )
+
+
+def evaluate(
+    settings: Sequence[str],
+    seeds: Sequence[int],
+    envs: Sequence[TestEnvSpec],
+    cfg: EvalConfig | None = None,
+    checkpoints: Path | None = None,
+    allow_untrained: bool = False,
+    metrics_cfg: MetricsConfig | None = None,
+    progress: bool = True,
+    on_step: StepHook | None = None,
+) -> list[RunResult]:
+    """Every setting x seed x environment (environment-major, so each course is built once)."""
+    cfg = cfg or EvalConfig()
+    keys = [RunKey(s, k, e) for e in envs for k in seeds for s in settings]
+    results: list[RunResult] = []
+    shown: dict[tuple[int, TestEnvSpec], np.ndarray] = {}
+    bar = tqdm(keys, desc="eval", unit="run", disable=not progress)
+    for key in bar:
+        bar.set_postfix_str(key.label)
+        result = run_one(key, cfg, checkpoints, allow_untrained, metrics_cfg, on_step)
+        first = shown.setdefault((key.seed, key.env), result.visible)
+        if not np.array_equal(first, result.visible):
+            raise RuntimeError(f"{key.label}: visible features differ from the other settings' with this seed")
+        results.append(result)
+    return results

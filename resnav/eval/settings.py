@@ -1,0 +1,115 @@
+"""What is evaluated: the trained settings (one policy per training seed) and the Planner baseline.
+
+A trained setting ``s`` with training seed ``k`` lives in ``checkpoints/navigation/<s>/seed_<k>/``:
+the rsl-rl checkpoint with the highest iteration (``model_<it>.pt``) and, when present, the run's
+``config.yaml``, whose ``train`` section rebuilds the actor (else the preset's). The Planner has no
+training seeds; it is run once per evaluation seed.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import torch
+import yaml
+from rsl_rl.utils import resolve_class
+from tensordict import TensorDict
+
+from resnav.envs.navigation import NavigationEnvCfg
+from resnav.navigators.base import Navigator
+from resnav.navigators.policy import PolicyNavigator
+from resnav.planner import RmpPlanner
+from resnav.rl.presets import PRESETS, get_preset
+from resnav.rl.runner import latest_checkpoint
+
+PLANNER = "planner"
+LEARNED = tuple(name for name in PRESETS["nav"])  # ours, oracle, nopro, noext, nomem, noreg, tiny
+SETTINGS = (*LEARNED, PLANNER)
+CHECKPOINT_ROOT = Path(__file__).resolve().parents[2] / "checkpoints" / "navigation"
+TABLE_SETTINGS = ("oracle", "ours", PLANNER)  # Table I's columns
+ABLATION_SETTINGS = ("ours", "nopro", "noext", "nomem", "noreg")
+
+
+class MissingCheckpointError(FileNotFoundError):
+    """No trained policy for a setting and seed."""
+
+
+def parse_settings(names: str | list[str]) -> tuple[str, ...]:
+    """Setting names (``"ours,oracle,planner"``), checked against ``SETTINGS``."""
+    items = [n.strip().lower() for n in (names.split(",") if isinstance(names, str) else names)]
+    unknown = [n for n in items if n not in SETTINGS]
+    if unknown or not items:
+        raise ValueError(f"unknown settings {unknown}; expected some of {list(SETTINGS)}")
+    return tuple(dict.fromkeys(items))
+
+
+def run_dir(setting: str, seed: int, root: Path | None = None) -> Path:
+    return Path(root or CHECKPOINT_ROOT) / setting / f"seed_{seed}"
+
+
+def find_checkpoint(setting: str, seed: int, root: Path | None = None) -> Path:
+    """The latest ``model_<it>.pt`` of ``setting`` / ``seed``; a clear error if there is none."""
+    folder = run_dir(setting, seed, root)
+    checkpoint = latest_checkpoint(folder) if folder.is_dir() else None
+    if checkpoint is None:
+        raise MissingCheckpointError(
+            f"no checkpoint for setting {setting!r}, training seed {seed}: expected {folder}/model_<iteration>.pt "
+            f"(train it with `resnav train nav --preset {setting} --seed {seed} --run-dir {folder}`)"
+        )
+    return checkpoint
+
+
+def env_config(setting: str) -> NavigationEnvCfg:
+    """The env config a setting was trained with (its observation groups); the Planner takes Ours'."""
+    cfg, _ = get_preset("nav", "ours" if setting == PLANNER else setting)
+    return cfg
+
+
+def train_config(setting: str, checkpoint: Path | None) -> dict:
+    """The run's ``train`` config next to ``checkpoint`` if saved there, else the preset's."""
+    saved = checkpoint.parent / "config.yaml" if checkpoint is not None else None
+    if saved is not None and saved.exists():
+        return yaml.safe_load(saved.read_text())["train"]
+    return get_preset("nav", setting)[1]
+
+
+def untrained_policy(setting: str, obs: TensorDict, seed: int) -> PolicyNavigator:
+    """A freshly initialised actor of ``setting`` (seeded): for testing the pipeline without training."""
+    train_cfg = get_preset("nav", setting)[1]
+    actor_class, actor_cfg = resolve_class(dict(train_cfg["actor"]))
+    with torch.random.fork_rng():
+        torch.manual_seed(seed)
+        actor = actor_class(obs, train_cfg["obs_groups"], "actor", 3, **actor_cfg)
+    return PolicyNavigator(actor)
+
+
+def load_navigator(
+    setting: str, seed: int, obs: TensorDict, root: Path | None = None, allow_untrained: bool = False
+) -> tuple[Navigator, str]:
+    """The navigator of ``setting`` for training seed ``seed``, and where it came from.
+
+    ``obs`` are the env's observations (they size the actor). ``allow_untrained`` replaces a missing
+    checkpoint by an untrained actor instead of raising ``MissingCheckpointError``.
+    """
+    if setting == PLANNER:
+        return RmpPlanner(), "RmpPlanner()"
+    try:
+        checkpoint = find_checkpoint(setting, seed, root)
+    except MissingCheckpointError:
+        if not allow_untrained:
+            raise
+        return untrained_policy(setting, obs, seed), "untrained"
+    return PolicyNavigator.from_checkpoint(checkpoint, train_config(setting, checkpoint), obs), str(checkpoint)
+
+
+def check_checkpoints(settings: tuple[str, ...], seeds: tuple[int, ...], root: Path | None = None) -> None:
+    """Raise ``MissingCheckpointError`` listing every missing policy before anything runs."""
+    missing = []
+    for setting in settings:
+        for seed in seeds if setting != PLANNER else ():
+            try:
+                find_checkpoint(setting, seed, root)
+            except MissingCheckpointError as err:
+                missing.append(str(err))
+    if missing:
+        raise MissingCheckpointError("\n".join(missing))

@@ -1,0 +1,80 @@
+"""Evaluation metrics and statistics on hand-made trajectories (no simulation)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from resnav.eval.metrics import NEVER, Trajectories, first_arrival, robot_metrics, summarize
+from resnav.eval.stats import mean_std, welch_p
+
+T, DT = 10, 0.1
+
+
+def hand_made() -> Trajectories:
+    """Four robots, target at (5, 0); each column is a case of the metric definitions.
+
+    0: arrives at step 4 (t = 0.5 s), never touches anything;
+    1: never arrives, base contact in 3 steps;
+    2: falls at step 2 before arriving at step 5; contacts at steps 1, 2 (counted) and 6 (after the fall);
+    3: arrives at step 3 (0.4 s), falls later at step 6: a success;
+    """
+    n = 4
+    target = np.array([[5.0, 0.0]] * n)
+    dist = np.full((T + 1, n), 3.0)  # distance to the target after each step (row 0: the start)
+    dist[5:, 0] = 0.2  # row 5 = after step 4
+    dist[6:, 2] = 0.1
+    dist[4:, 3] = 0.49
+    pos = np.stack([target[None, :, 0] - dist, np.zeros_like(dist)], axis=-1)
+    contact = np.zeros((T, n), dtype=bool)
+    contact[[2, 5, 7], 1] = True
+    contact[[1, 2, 6], 2] = True
+    fell = np.zeros((T, n), dtype=bool)
+    fell[2:, 2] = True
+    fell[6:, 3] = True
+    return Trajectories(pos, np.zeros((T + 1, n)), contact, fell, target, DT)
+
+
+def test_metrics_of_hand_made_trajectories() -> None:
+    m = robot_metrics(hand_made())
+    np.testing.assert_array_equal(m["success"], [True, False, False, True])
+    np.testing.assert_array_equal(m["collisions"], [0, 3, 2, 0])
+    np.testing.assert_allclose(m["time"], [0.5, 30.0, 30.0, 0.4])
+    np.testing.assert_array_equal(m["fell"], [False, False, True, True])
+    s = summarize(m)
+    assert s["success"] == pytest.approx(0.5)
+    assert s["collisions"] == pytest.approx(1.25)
+    assert s["time"] == pytest.approx((0.5 + 30 + 30 + 0.4) / 4)
+
+
+def test_radius_is_strict_and_configurable() -> None:
+    traj = hand_made()
+    assert first_arrival(traj, radius=0.49)[3] == NEVER  # 0.49 m is not within 0.49 m
+    assert first_arrival(traj, radius=0.5)[3] == 3
+    assert first_arrival(traj, radius=3.5)[1] == 0  # already within reach after the first step
+
+
+def test_trajectory_shapes_are_checked() -> None:
+    t = hand_made()
+    with pytest.raises(ValueError, match="pos must have shape"):
+        Trajectories(t.pos[1:], t.yaw, t.base_contact, t.fell, t.target, DT)
+
+
+def test_mean_std_uses_the_sample_std() -> None:
+    assert mean_std([1.0, 2.0, 3.0]) == pytest.approx((2.0, 1.0))
+    assert mean_std([4.0]) == (4.0, 0.0)
+
+
+def test_welch_p_is_one_sided_in_the_better_direction() -> None:
+    ours, oracle = [0.92, 0.90, 0.94], [0.54, 0.47, 0.61]
+    two_sided = stats.ttest_ind(ours, oracle, equal_var=False).pvalue
+    assert welch_p(ours, oracle, "success") == pytest.approx(two_sided / 2)
+    assert welch_p(oracle, ours, "success") == pytest.approx(1 - two_sided / 2)
+    # fewer collisions and less time are better
+    assert welch_p([1.0, 2.0, 3.0], [30.0, 35.0, 28.0], "collisions") < 0.01
+    assert welch_p([30.0, 35.0, 28.0], [1.0, 2.0, 3.0], "time") > 0.99
+    assert welch_p([1.0], [2.0, 3.0], "time") is None
+    assert welch_p([0.0, 0.0], [0.0, 0.0], "collisions") is None
+    with pytest.raises(ValueError, match="unknown metric"):
+        welch_p([1.0, 2.0], [1.0, 2.0], "falls")
