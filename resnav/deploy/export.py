@@ -68,6 +68,11 @@ def resolve_checkpoint(setting: str, checkpoint: Path | str | None = None) -> Pa
     """``checkpoint`` (a file, or a run directory: its latest ``model_<it>.pt``), by default the shipped
     ``checkpoints/navigation/<setting>/``; raises ``FileNotFoundError`` saying what to do."""
     path = Path(checkpoint) if checkpoint is not None else SHIPPED_NAV_DIR / setting
+    if checkpoint is None and not path.exists():
+        raise FileNotFoundError(
+            f"no shipped checkpoint for setting {setting!r} ({path} is missing); train one with "
+            f"`resnav train nav --preset {setting}`, or pass --checkpoint PATH"
+        )
     if path.is_dir():
         found = latest_checkpoint(path)
         if found is None:
@@ -166,8 +171,8 @@ def export_setting(
     out = Path(out)
     if out.exists():
         raise FileExistsError(f"{out} exists; remove it or choose another --out")
-    path = resolve_checkpoint(setting, checkpoint)
     env_cfg, train_cfg = get_preset("nav", setting)
+    path = resolve_checkpoint(setting, checkpoint)
     env_cfg = replace(env_cfg, num_envs=num_envs, terrain=TerrainConfig(num_rows=2), nthread=1)
     if loco_policy is not None:
         env_cfg = replace(env_cfg, loco_policy=str(loco_policy))
@@ -193,7 +198,7 @@ def export_setting(
 def main(setting: str, out: Path, checkpoint: Path | None, loco_policy: Path | None, steps: int) -> int:
     try:
         path, error = export_setting(setting, out, checkpoint, loco_policy, steps)
-    except (FileExistsError, FileNotFoundError) as e:
+    except (FileExistsError, FileNotFoundError, ValueError, RuntimeError) as e:
         raise SystemExit(f"resnav export: {e}") from None
     print(f"exported {setting} to {path}; onnxruntime matches torch to {error:.2g} over {steps} steps")
     return 0
