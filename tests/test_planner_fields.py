@@ -73,14 +73,23 @@ def test_unknown_cells_cost_more_than_free_ones() -> None:
     assert (build_fields(trav, RES, goal).sdf > 0).all()  # unknown is not an obstacle
 
 
-def test_goal_beyond_the_map_is_moved_onto_it_along_the_ray() -> None:
+def test_goal_beyond_the_map_grows_the_geodesic_domain() -> None:
+    goal = np.array([5.0, 2.5])  # 1.1 m beyond the map edge, within geodesic_margin
+    fields = build_fields(open_map(), RES, goal)
+    assert fields.geodesic.shape[0] > N // 2  # 16 cm cells, plus unknown space around the map
+    assert fields.seed_radius == pytest.approx(fields.geodesic_resolution)  # the goal lies in the domain
+    _, grad = fields.sample("geodesic", ORIGIN)
+    assert -grad[0] @ (goal / np.linalg.norm(goal)) > 0.97  # unknown space costs 3 x: bends to stay on the map
+    far = build_fields(open_map(), RES, np.array([20.0, 0.0]))  # beyond even the grown domain
+    assert far.seed_radius > 10.0
+    assert -far.sample("geodesic", ORIGIN)[1][0] @ np.array([1.0, 0.0]) > 0.99
+
+
+def test_clip_to_map_moves_a_point_along_the_ray() -> None:
     goal = clip_to_map(np.array([10.0, 5.0]), (N, N), RES)
     assert goal[0] == pytest.approx((N / 2 - 1.5) * RES)
     assert goal[1] / goal[0] == pytest.approx(0.5)
     np.testing.assert_array_equal(clip_to_map(np.array([1.0, -2.0]), (N, N), RES), [1.0, -2.0])
-    fields = build_fields(open_map(), RES, np.array([10.0, 5.0]))
-    _, grad = fields.sample("geodesic", ORIGIN)
-    assert -grad[0] @ (np.array([2.0, 1.0]) / np.sqrt(5.0)) > 0.99
 
 
 def test_sampling_is_exact_on_a_linear_field() -> None:

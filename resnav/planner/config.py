@@ -49,9 +49,11 @@ class FieldConfig:
 
     obstacle_below: float = 0.1  # traversability under this is untraversable (SDF threshold)
     sdf_blur_cells: int = 5  # box blur of the SDF [cells], odd; 1 disables
+    geodesic_clearance: float = 0.4  # cells nearer than this [m] to untraversable space cost as untraversable
     cost_untraversable: float = 20.0  # geodesic cost = cost_untraversable (1 - trav) + 1 + cost_unknown [unknown]
     cost_unknown: float = 2.0
     fmm_order: int = 1  # scikit-fmm's finite-difference order (1 or 2)
+    geodesic_margin: float = 1.5  # unknown space [m] the geodesic domain may add around the map for a far goal
     geodesic_pool: int = 2  # the geodesic field is marched on blocks of pool x pool cells (their highest cost)
 
     def __post_init__(self) -> None:
@@ -59,6 +61,8 @@ class FieldConfig:
             raise ValueError(f"FieldConfig.sdf_blur_cells must be odd and >= 1, got {self.sdf_blur_cells}")
         if self.fmm_order not in (1, 2):
             raise ValueError(f"FieldConfig.fmm_order must be 1 or 2, got {self.fmm_order}")
+        if self.geodesic_margin < 0:
+            raise ValueError(f"FieldConfig.geodesic_margin must be >= 0, got {self.geodesic_margin}")
         if self.geodesic_pool < 1:
             raise ValueError(f"FieldConfig.geodesic_pool must be >= 1, got {self.geodesic_pool}")
         if self.cost_untraversable < 0 or self.cost_unknown < 0:

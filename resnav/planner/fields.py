@@ -8,10 +8,14 @@ cells are unknown; they count as free, at an extra geodesic cost.
   distance transforms of the free and the blocked mask, so that the boundary half a cell from
   either side is zero; positive in free space, in metres; then a box blur.
 - Geodesic distance to the goal: Fast Marching (scikit-fmm) on the cost
-  ``cost_untraversable (1 - trav) + 1 + cost_unknown [unknown]``, seeded at the goal, on blocks of
-  ``geodesic_pool`` x ``geodesic_pool`` cells that keep their highest cost (a pool of 2 makes the
-  march 4 x cheaper; the SDF keeps the full resolution). A goal beyond the map is moved onto it
-  along the line from the robot.
+  ``cost_untraversable (1 - trav) + 1 + cost_unknown [unknown]``, where cells within
+  ``geodesic_clearance`` of untraversable space count as untraversable (so the path avoids gaps
+  the body's obstacle terms will not let it through), on blocks of ``geodesic_pool`` x
+  ``geodesic_pool`` cells that keep their highest cost (a pool of 2 makes the march 4 x cheaper;
+  the SDF keeps the full resolution). Unknown space is added around the map, up to
+  ``geodesic_margin``, until it holds the goal; the march starts from a small circle around the
+  goal, or, for a goal still beyond, from the arc of the circle around it that reaches one cell
+  into the domain. ``Fields.geodesic`` covers that grown domain, on the map's centre.
 
 ``Fields.sample`` reads a field and its normalised gradient (ascending) at body points, by
 bilinear interpolation of central differences, so no full gradient image is ever built.
@@ -72,11 +76,30 @@ def pool_blocks(values: np.ndarray, pool: int, reduce: Callable[..., np.ndarray]
     return reduce(values.reshape(h // pool, pool, w // pool, pool), axis=(1, 3))
 
 
-def geodesic_distance(cost: np.ndarray, resolution: float, goal_xy: np.ndarray, order: int = 1) -> np.ndarray:
-    """Cost-weighted distance [m] from every cell of ``cost`` to ``goal_xy`` (on the map), by Fast Marching."""
+def geodesic_distance(
+    cost: np.ndarray, resolution: float, goal_xy: np.ndarray, seed_radius: float, order: int = 1
+) -> np.ndarray:
+    """Cost-weighted distance [m] from every cell of ``cost`` to the circle of ``seed_radius`` around ``goal_xy``."""
     x, y = map_coordinates(cost.shape, resolution)
-    phi = np.hypot(x - goal_xy[0], y - goal_xy[1]) - resolution  # seed: the disc of one cell around the goal
+    phi = np.hypot(x - goal_xy[0], y - goal_xy[1]) - seed_radius
     return np.ma.getdata(skfmm.travel_time(phi, 1.0 / cost, dx=resolution, order=order))
+
+
+def pad_for_goal(cost: np.ndarray, resolution: float, goal_xy: np.ndarray, cfg: FieldConfig) -> np.ndarray:
+    """``cost`` grown on every side by unknown space, up to ``cfg.geodesic_margin``, until it holds the goal."""
+    half = (min(cost.shape) - 1) / 2 * resolution
+    beyond = float(np.abs(goal_xy).max()) + 2 * resolution - half
+    cells = min(int(np.ceil(beyond / resolution)), int(cfg.geodesic_margin / resolution))
+    if cells <= 0:
+        return cost
+    return np.pad(cost, cells, constant_values=1.0 + cfg.cost_unknown)
+
+
+def seed_radius(goal_xy: np.ndarray, shape: tuple[int, int], resolution: float) -> float:
+    """Radius [m] of the geodesic seed around the goal: one cell, or, for a goal beyond the map, the
+    circle through the point where the ray to the goal is one cell short of the map edge."""
+    beyond = float(np.hypot(*goal_xy) - np.hypot(*clip_to_map(goal_xy, shape, resolution)))
+    return beyond + resolution
 
 
 _PATCH = np.arange(-1, 3)
@@ -106,10 +129,10 @@ def sample_with_gradient(field: np.ndarray, resolution: float, points: np.ndarra
 
 @dataclass
 class Fields:
-    """The fields of one map; ``goal`` [2] is where the geodesic field was seeded.
+    """The fields of one map, for ``goal`` [2] in the map frame.
 
     ``sdf`` has the map's ``resolution``; ``geodesic`` is coarser by ``geodesic_pool``, on the
-    same centre.
+    same centre, and measures the cost to the circle of ``seed_radius`` around the goal.
     """
 
     traversability: np.ndarray
@@ -118,6 +141,7 @@ class Fields:
     resolution: float
     geodesic_resolution: float
     goal: np.ndarray
+    seed_radius: float
 
     def sample(self, name: FieldName, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Value [P] and unit ascending gradient [P, 2] (zero where flat) of field ``name`` at ``points`` [P, 2]."""
@@ -147,11 +171,12 @@ def build_fields(trav: np.ndarray, resolution: float, goal_xy: np.ndarray, cfg: 
     unknown = ~np.isfinite(trav)
     trav = np.clip(np.where(unknown, 1.0, trav), 0.0, 1.0)
     sdf = signed_distance(trav < cfg.obstacle_below, resolution, cfg.sdf_blur_cells)
-    cost = cfg.cost_untraversable * (1.0 - trav) + 1.0
+    passable = np.where(sdf < cfg.geodesic_clearance, 0.0, trav)  # the body's centre cannot get closer
+    cost = cfg.cost_untraversable * (1.0 - passable) + 1.0
     if cfg.cost_unknown:
         cost += cfg.cost_unknown * unknown
-    coarse = pool_blocks(cost, cfg.geodesic_pool, np.max)
     coarse_res = resolution * cfg.geodesic_pool
-    goal = clip_to_map(goal, coarse.shape, coarse_res)
-    geodesic = geodesic_distance(coarse, coarse_res, goal, cfg.fmm_order)
-    return Fields(trav, sdf, geodesic, resolution, coarse_res, goal)
+    coarse = pad_for_goal(pool_blocks(cost, cfg.geodesic_pool, np.max), coarse_res, goal, cfg)
+    radius = seed_radius(goal, coarse.shape, coarse_res)
+    geodesic = geodesic_distance(coarse, coarse_res, goal, radius, cfg.fmm_order)
+    return Fields(trav, sdf, geodesic, resolution, coarse_res, goal, radius)
