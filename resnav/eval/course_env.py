@@ -76,7 +76,7 @@ class EvalConfig:
 
 
 @cache
-def test_course(kind: CourseKind, lanes: int, seed: int = 0) -> TestCourse:
+def load_course(kind: CourseKind, lanes: int, seed: int = 0) -> TestCourse:
     """The ``kind`` course with its first ``lanes`` lanes (a lane depends only on its index and the seed,
     so a smaller course is the start of the full one). Cached: a full course takes about a minute."""
     return build_course(CourseConfig(kind=kind, num_lanes=lanes, seed=seed))

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from resnav.eval.course_env import EvalConfig, test_course
+from resnav.eval.course_env import EvalConfig, load_course
 from resnav.eval.figures import ablation_png, trajectories_png
 from resnav.eval.runner import RunResult
 from resnav.eval.settings import PLANNER, SETTINGS, TABLE_SETTINGS
@@ -175,7 +175,7 @@ def write_report(
     first_seed = min(r.key.seed for r in results)
     for env in envs:
         runs = [r for r in results if r.key.env.name == env and r.key.seed == first_seed]
-        course = test_course(runs[0].key.env.kind, cfg.lanes, cfg.course_seed)
+        course = load_course(runs[0].key.env.kind, cfg.lanes, cfg.course_seed)
         path = out_dir / f"trajectories_{env}.png"
         title = f"{env}, seed {first_seed}: {len(runs[0].lanes)} robots per setting, {cfg.episode_s:g} s episode"
         trajectories_png(path, course, runs, title)

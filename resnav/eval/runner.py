@@ -18,7 +18,7 @@ import torch
 from tqdm import tqdm
 
 from resnav.envs.mdp.contacts import BASE_ID
-from resnav.eval.course_env import CourseEnv, EvalConfig, TestEnvSpec, course_env_cfg, test_course
+from resnav.eval.course_env import CourseEnv, EvalConfig, TestEnvSpec, course_env_cfg, load_course
 from resnav.eval.metrics import MetricsConfig, Trajectories, robot_metrics, summarize
 from resnav.eval.settings import PLANNER, env_config, load_navigator
 from resnav.navigators.base import Navigator
@@ -96,7 +96,7 @@ def run_one(
 ) -> RunResult:
     """One setting on one test environment with one seed."""
     start = time.perf_counter()
-    course = test_course(key.env.kind, cfg.lanes, cfg.course_seed)
+    course = load_course(key.env.kind, cfg.lanes, cfg.course_seed)
     with torch.random.fork_rng():
         torch.manual_seed(key.seed)
         env = CourseEnv(course, course_env_cfg(env_config(key.setting), key.env, key.seed, cfg))

@@ -1,0 +1,112 @@
+"""Evaluation end to end on a few robots and short episodes: the course env, determinism, every
+output file of ``resnav eval`` and ``resnav demo``, and the refusals (missing checkpoints, old results)."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from resnav.cli import main
+from resnav.envs.loco_controller import SHIPPED_POLICY_DIR
+from resnav.eval.course_env import CourseEnv, EvalConfig, course_env_cfg, load_course, parse_test_envs
+from resnav.eval.runner import RunKey, run_one
+from resnav.eval.settings import env_config
+
+DEV_POLICY = Path("/tmp/loco_policy/policy.pt")
+ENVS = "Obstacles-50,Pits-0"
+
+
+@pytest.fixture(scope="module")
+def loco_policy() -> str:
+    """The shipped locomotion policy, else the development one; skip when neither exists."""
+    for path in (SHIPPED_POLICY_DIR / "policy.pt", DEV_POLICY):
+        if path.exists():
+            return str(path)
+    pytest.skip("no locomotion policy (checkpoints/locomotion/policy.pt)")
+
+
+def small_cfg(policy: str, robots: int = 4, seconds: float = 2.0) -> EvalConfig:
+    return EvalConfig(num_robots=robots, episode_s=seconds, loco_policy=policy, nthread=2)
+
+
+def test_course_env_starts_targets_and_exact_lane_visibility(loco_policy: str) -> None:
+    cfg = small_cfg(loco_policy)
+    course = load_course("obstacles", cfg.lanes)
+    for spec in parse_test_envs("Obstacles-100,Obstacles-50,Obstacles-0"):
+        env = CourseEnv(course, course_env_cfg(env_config("ours"), spec, seed=3, cfg=cfg))
+        assert env.episode_steps == 20 and env.time_left[0] == pytest.approx(2.0)
+        np.testing.assert_allclose(env.target_pos_w.numpy(), course.targets[: cfg.lanes])
+        np.testing.assert_allclose(env.state.base_pos_w[:, :2].numpy(), course.starts[: cfg.lanes, :2], atol=1e-3)
+        for robot in range(cfg.lanes):  # exactly floor(v n + 1/2) of the n = 3 features of its lane
+            ids = course.lane_feature_ids(robot)
+            assert int(env.visibility.visible[robot, ids].sum()) == math.floor(spec.visibility * len(ids) + 0.5)
+    # one episode per robot: no reset after the start, even at the end of the episode
+    for _ in range(env.episode_steps):
+        env.step(torch.zeros(env.num_envs, 3))
+    assert (env.episode_length_buf == env.episode_steps).all()
+
+
+def test_same_seed_same_numbers(loco_policy: str) -> None:
+    cfg = small_cfg(loco_policy, robots=2)
+    env = parse_test_envs("Obstacles-50")[0]
+    for setting in ("planner", "tiny"):
+        a, b = (run_one(RunKey(setting, 1, env), cfg, allow_untrained=True) for _ in range(2))
+        np.testing.assert_array_equal(a.traj.pos, b.traj.pos)
+        np.testing.assert_array_equal(a.visible, b.visible)
+        assert a.summary == b.summary
+
+
+def cli(args: list[str], capsys: pytest.CaptureFixture) -> str:
+    assert main(args) == 0
+    return capsys.readouterr().out
+
+
+def test_eval_writes_every_file_and_refuses_old_results(
+    loco_policy: str, tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
+    out = tmp_path / "results"
+    args = ["eval", "--settings", "planner,tiny", "--seeds", "0", "--robots", "3", "--episode-s", "2"]
+    args += ["--envs", ENVS, "--allow-untrained", "--loco-policy", loco_policy]
+    printed = json.loads(cli([*args, "--json", "--out", str(out)], capsys))
+    assert set(printed["envs"]) == {"Obstacles-50", "Pits-0"}
+    row = printed["envs"]["Obstacles-50"]["tiny"]
+    assert set(row) == {"success", "collisions", "time"} and len(row["success"]) == 1
+    expected = ["results.json", "runs.csv", "robots.csv", "table1.md", "ablation.png", "trajectories.npz"]
+    expected += [f"trajectories_{e}.png" for e in ENVS.split(",")]
+    for name in expected:
+        assert (out / name).stat().st_size > 0, name
+    saved = json.loads((out / "results.json").read_text())
+    assert saved["envs"] == printed["envs"] and len(saved["runs"]) == 4
+    assert len((out / "robots.csv").read_text().splitlines()) == 1 + 4 * 3
+    assert "Table I" in (out / "table1.md").read_text()
+    with pytest.raises(SystemExit, match="not empty"):
+        main([*args, "--out", str(out)])
+
+
+def test_missing_checkpoint_names_the_setting_and_path(tmp_path: Path) -> None:
+    with pytest.raises(SystemExit, match=r"setting 'oracle', training seed 2: expected .*oracle/seed_2/model_"):
+        main(["eval", "--settings", "oracle,planner", "--seeds", "2", "--checkpoints", str(tmp_path)])
+    with pytest.raises(SystemExit, match="--allow-untrained"):
+        main(["demo", "--checkpoints", str(tmp_path), "--out", str(tmp_path / "demo")])
+    assert not (tmp_path / "demo").exists()
+
+
+def test_demo_untrained_writes_table_png_and_video(loco_policy: str, tmp_path: Path) -> None:
+    """In a fresh process: MuJoCo picks its GL backend (MUJOCO_GL=egl) when first imported."""
+    out = tmp_path / "demo"
+    args = ["demo", "--allow-untrained", "--robots", "2", "--episode-s", "1", "--loco-policy", loco_policy]
+    args += ["--checkpoints", str(tmp_path / "none"), "--out", str(out)]
+    env = {**os.environ, "MUJOCO_GL": "egl"}
+    done = subprocess.run([sys.executable, "-m", "resnav.cli", *args], env=env, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert "Obstacles-0" in done.stdout and "Pits-0" in done.stdout and "untrained" in done.stdout
+    for name in ("demo.mp4", "trajectories_Obstacles-0.png", "trajectories_Pits-0.png", "table1.md"):
+        assert (out / name).stat().st_size > 0, name
