@@ -8,7 +8,7 @@ in the base frame; ``reset`` is called for envs that start a new episode.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Protocol, runtime_checkable
 
 import torch
 from tensordict import TensorDict
@@ -35,6 +35,7 @@ class NavBatch:
     planner_map_resolution: float = 0.04  # [m] per cell of ``planner_map`` (axis 0 forward, axis 1 left)
 
 
+@runtime_checkable
 class Navigator(Protocol):
     """Maps a ``NavBatch`` to base-frame velocity commands [N, 3] = (vx, vy, wz)."""
 
