@@ -99,6 +99,14 @@ def _play_loco(args: argparse.Namespace) -> int:
     return play_main(args.video, args.checkpoint, args.seconds, args.seed, args.level)
 
 
+def _ship_loco(args: argparse.Namespace) -> int:
+    from resnav.rl.ship import ship_locomotion
+
+    out = ship_locomotion(args.run_dir, args.out, args.checkpoint)
+    print(f"shipped {out}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="resnav", description="Resilient legged local navigation.")
     groups = parser.add_subparsers(dest="group", required=True)
@@ -182,6 +190,15 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--out", type=Path, default=None, help="output folder (default: output/demo_<timestamp>)")
     _add_nav_eval_options(demo)
     demo.set_defaults(func=_demo)
+
+    ship = groups.add_parser("ship", help="export a training run as a shipped checkpoint").add_subparsers(
+        dest="command", required=True
+    )
+    ship_loco = ship.add_parser("loco", help="write checkpoints/locomotion/ from a locomotion run")
+    ship_loco.add_argument("--run-dir", type=Path, default=Path("logs/loco_rough"))
+    ship_loco.add_argument("--checkpoint", type=Path, default=None, help="default: the run's latest")
+    ship_loco.add_argument("--out", type=Path, default=Path("checkpoints/locomotion"))
+    ship_loco.set_defaults(func=_ship_loco)
 
     terrain = groups.add_parser("terrain", help="terrain pictures").add_subparsers(dest="command", required=True)
     preview = terrain.add_parser("preview", help="PNG of the training terrain and the test courses")

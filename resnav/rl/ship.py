@@ -1,0 +1,45 @@
+"""``resnav ship loco``: turn a training run into the shipped locomotion checkpoint folder.
+
+The folder holds ``policy.pt`` (TorchScript actor: normaliser + MLP, what the navigation env
+loads), ``model.pt`` (the rsl-rl checkpoint, to resume or fine-tune), ``config.yaml`` (the
+exact config of the run) and ``TRAINING.md`` (iterations, env steps, wall time, metrics).
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from dataclasses import replace
+from pathlib import Path
+
+from resnav.envs.loco_controller import SHIPPED_POLICY_DIR, export_policy
+from resnav.envs.locomotion import LocomotionEnv
+from resnav.rl.presets import get_preset
+from resnav.rl.runner import latest_checkpoint
+
+
+def ship_locomotion(
+    run_dir: Path, out_dir: Path = SHIPPED_POLICY_DIR, checkpoint: Path | None = None, preset: str = "rough"
+) -> Path:
+    """Export ``checkpoint`` (default: the run's latest) into ``out_dir``; refuses to overwrite."""
+    run_dir, out_dir = Path(run_dir), Path(out_dir)
+    checkpoint = Path(checkpoint) if checkpoint else latest_checkpoint(run_dir)
+    if checkpoint is None or not checkpoint.exists():
+        raise SystemExit(f"no checkpoint to ship in {run_dir}")
+    if (out_dir / "policy.pt").exists():
+        raise SystemExit(f"{out_dir} already holds a shipped policy; move it away first")
+    env_cfg, train_cfg = get_preset("loco", preset)
+    env = LocomotionEnv(replace(env_cfg, num_envs=2), verbose=False)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    export_policy(checkpoint, out_dir / "policy.pt", train_cfg, env)
+    shutil.copy2(checkpoint, out_dir / "model.pt")
+    for config in sorted(run_dir.glob("config*.yaml")):
+        shutil.copy2(config, out_dir / config.name)
+    return out_dir
+
+
+def write_summary(out_dir: Path, lines: list[str], metrics: dict) -> None:
+    """``TRAINING.md``: free-form lines, then the evaluation metrics as JSON."""
+    text = "\n".join(lines) + "\n\n## Evaluation (`resnav eval loco --json`)\n\n```json\n"
+    text += json.dumps(metrics, indent=2) + "\n```\n"
+    (Path(out_dir) / "TRAINING.md").write_text(text)
