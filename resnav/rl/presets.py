@@ -11,6 +11,25 @@ from resnav.sim import PhysicsConfig
 from resnav.terrain import TerrainConfig
 
 
+def ppo_algorithm_cfg(class_name: str, **overrides) -> dict:
+    """legged_gym's PPO hyper-parameters for ``class_name``, with ``overrides``."""
+    return {
+        "class_name": class_name,
+        "num_learning_epochs": 5,
+        "num_mini_batches": 4,
+        "clip_param": 0.2,
+        "gamma": 0.99,
+        "lam": 0.95,
+        "value_loss_coef": 1.0,
+        "entropy_coef": 0.01,
+        "learning_rate": 1e-3,
+        "max_grad_norm": 1.0,
+        "schedule": "adaptive",
+        "desired_kl": 0.01,
+        **overrides,
+    }
+
+
 def ppo_mlp_cfg(hidden: list[int], steps: int, iterations: int, save_interval: int) -> dict:
     """legged_gym's PPO settings for an MLP actor-critic (rsl-rl-lib 5.x config dict).
 
@@ -23,20 +42,7 @@ def ppo_mlp_cfg(hidden: list[int], steps: int, iterations: int, save_interval: i
         "save_interval": save_interval,
         "obs_groups": {"actor": ["actor"], "critic": ["critic"]},
         "check_for_nan": True,
-        "algorithm": {
-            "class_name": "PPO",
-            "num_learning_epochs": 5,
-            "num_mini_batches": 4,
-            "clip_param": 0.2,
-            "gamma": 0.99,
-            "lam": 0.95,
-            "value_loss_coef": 1.0,
-            "entropy_coef": 0.01,
-            "learning_rate": 1e-3,
-            "max_grad_norm": 1.0,
-            "schedule": "adaptive",
-            "desired_kl": 0.01,
-        },
+        "algorithm": ppo_algorithm_cfg("PPO"),
         "actor": {
             "class_name": "MLPModel",
             "hidden_dims": hidden,
@@ -99,21 +105,9 @@ def nav_ppo_cfg(memory: bool = True, latent_loss_coef: float = 1.0, steps: int =
             "critic": ["priv_proprio", "ext_force", "priv_map", "nav"],
         },
         "check_for_nan": True,
-        "algorithm": {
-            "class_name": "resnav.rl.latent_ppo:LatentPPO",
-            "latent_loss_coef": latent_loss_coef,
-            "num_learning_epochs": 5,
-            "num_mini_batches": 4,
-            "clip_param": 0.2,
-            "gamma": 0.99,
-            "lam": 0.95,
-            "value_loss_coef": 1.0,
-            "entropy_coef": 0.005,
-            "learning_rate": 1e-3,
-            "max_grad_norm": 1.0,
-            "schedule": "adaptive",
-            "desired_kl": 0.01,
-        },
+        "algorithm": ppo_algorithm_cfg(
+            "resnav.rl.latent_ppo:LatentPPO", latent_loss_coef=latent_loss_coef, entropy_coef=0.005
+        ),
         "actor": actor,
         "critic": {
             "class_name": "resnav.rl.models:NavCritic",
