@@ -17,8 +17,9 @@ import torch
 from resnav.cli import main
 from resnav.envs.loco_controller import SHIPPED_POLICY_DIR
 from resnav.eval.course_env import CourseEnv, EvalConfig, course_env_cfg, load_course, parse_test_envs
+from resnav.eval.nav import parse_seeds
 from resnav.eval.runner import RunKey, run_one
-from resnav.eval.settings import env_config
+from resnav.eval.settings import env_config, parse_settings
 
 DEV_POLICY = Path("/tmp/loco_policy/policy.pt")
 ENVS = "Obstacles-50,Pits-0"
@@ -110,3 +111,16 @@ def test_demo_untrained_writes_table_png_and_video(loco_policy: str, tmp_path: P
     assert "Obstacles-0" in done.stdout and "Pits-0" in done.stdout and "untrained" in done.stdout
     for name in ("demo.mp4", "trajectories_Obstacles-0.png", "trajectories_Pits-0.png", "table1.md"):
         assert (out / name).stat().st_size > 0, name
+
+
+def test_parsers_name_what_is_wrong() -> None:
+    assert [e.name for e in parse_test_envs("obstacles-100, Pits-50")] == ["Obstacles-100", "Pits-50"]
+    assert len(parse_test_envs(None)) == 6
+    with pytest.raises(ValueError, match="Pits-25"):
+        parse_test_envs("Pits-25")
+    assert parse_settings("Ours,planner,ours") == ("ours", "planner")
+    with pytest.raises(ValueError, match="'nope'"):
+        parse_settings("ours,nope")
+    assert parse_seeds("0,1,2") == (0, 1, 2)
+    with pytest.raises(ValueError, match="comma-separated"):
+        parse_seeds("0;1")

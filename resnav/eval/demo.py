@@ -35,7 +35,7 @@ class RunFilm:
     """``StepHook`` that renders one robot of every run at each navigation step (a ``CourseEnv`` renderer
     on a crop of the course around the robot's lane)."""
 
-    def __init__(self, robot: int = 0, width: int = 320, height: int = 240, azimuth: float = 45.0) -> None:
+    def __init__(self, robot: int = 0, width: int = 400, height: int = 300, azimuth: float = 45.0) -> None:
         self.robot, self.width, self.height, self.azimuth = robot, width, height, azimuth
         self.frames: dict[RunKey, list[np.ndarray]] = {}
         self._renderers: dict[RunKey, EnvRenderer] = {}
@@ -54,11 +54,11 @@ class RunFilm:
             del self._renderers[key]  # free the GL context
 
 
-def _label(frame: np.ndarray, text: str, bar: int = 24) -> np.ndarray:
+def _label(frame: np.ndarray, text: str, bar: int = 20) -> np.ndarray:
     """``frame`` with a black title bar above it."""
     image = Image.new("RGB", (frame.shape[1], frame.shape[0] + bar))
     image.paste(Image.fromarray(frame), (0, bar))
-    ImageDraw.Draw(image).text((6, 5), text, fill=(255, 255, 255))
+    ImageDraw.Draw(image).text((6, 4), text, fill=(255, 255, 255))
     return np.asarray(image)
 
 

@@ -18,7 +18,7 @@ import torch
 from resnav.eval.course_env import EvalConfig, parse_test_envs
 from resnav.eval.metrics import MetricsConfig
 from resnav.eval.report import claim_dir, json_summary, new_results_dir, write_report
-from resnav.eval.runner import RunResult, evaluate
+from resnav.eval.runner import RunResult, StepHook, evaluate
 from resnav.eval.settings import MissingCheckpointError, check_checkpoints, parse_settings
 
 
@@ -42,7 +42,7 @@ def run_evaluation(
     checkpoints: Path | None = None,
     allow_untrained: bool = False,
     progress: bool = True,
-    on_step=None,
+    on_step: StepHook | None = None,
     prefix: str = "",
 ) -> tuple[Path, list[RunResult]]:
     """Check the checkpoints, claim the output folder, run, write every file; returns (folder, results)."""
