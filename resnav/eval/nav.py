@@ -1,7 +1,9 @@
 """``resnav eval``: the navigation evaluation of the paper (Sec. IV-C, Table I, ablation figure).
 
 Runs every setting x seed x test environment and writes ``results/<timestamp>/`` (see
-``resnav.eval.report``). With ``as_json`` it prints one JSON object, the per-seed table.
+``resnav.eval.report``). With ``as_json`` it prints one JSON object, the per-seed table
+``{"envs": {env: {setting: {"success": [...], "collisions": [...], "time": [...]}}}}``: one value
+per seed, each the mean over the robots (success as a rate in [0, 1]; Table I shows percent).
 """
 
 from __future__ import annotations

@@ -23,7 +23,7 @@ from resnav.rl.presets import PRESETS, get_preset
 from resnav.rl.runner import latest_checkpoint
 
 PLANNER = "planner"
-LEARNED = tuple(name for name in PRESETS["nav"])  # ours, oracle, nopro, noext, nomem, noreg, tiny
+LEARNED = tuple(PRESETS["nav"])  # ours, oracle, nopro, noext, nomem, noreg, tiny
 SETTINGS = (*LEARNED, PLANNER)
 CHECKPOINT_ROOT = Path(__file__).resolve().parents[2] / "checkpoints" / "navigation"
 TABLE_SETTINGS = ("oracle", "ours", PLANNER)  # Table I's columns
