@@ -2,7 +2,9 @@
 
 The same evaluation as ``resnav eval`` (settings ``ours,planner``, seed 0, Obstacles-0 and Pits-0,
 a few robots) into ``output/demo_<timestamp>/``, plus ``demo.mp4``: robot 0 of each run filmed
-offscreen (MuJoCo, EGL), Ours left and the Planner right, the obstacle course then the pit course.
+offscreen (MuJoCo, EGL) every ``FRAME_EVERY`` navigation steps and played at ``FPS`` (twice real time),
+Ours left and the Planner right, the obstacle course then the pit course. Software GL is slow, so the
+renderer gets a 7 m crop of the course without shadows and reflections (about 5x less CPU per frame).
 It needs the shipped policy ``checkpoints/navigation/ours/seed_0/model_<it>.pt``;
 ``allow_untrained`` runs an untrained actor instead, to try the pipeline end to end.
 """
@@ -16,6 +18,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 from pathlib import Path
 
 import imageio.v2 as imageio
+import mujoco
 import numpy as np
 from PIL import Image, ImageDraw
 
@@ -28,7 +31,8 @@ from resnav.eval.settings import MissingCheckpointError
 DEMO_SETTINGS = ("ours", "planner")
 DEMO_ENVS = "Obstacles-0,Pits-0"
 DEMO_SEED = 0
-FPS = 10  # one frame per navigation step: real time
+FRAME_EVERY = 2  # navigation steps (0.1 s) per frame
+FPS = 10  # playback: twice real time
 
 
 class RunFilm:
@@ -45,11 +49,14 @@ class RunFilm:
             lane = int(env.lane[self.robot])
             start, target = env.course.starts[lane], env.course.targets[lane]
             center = (float(start[0] + target[0]) / 2, float(start[1]))
-            self._renderers[key] = EnvRenderer(
-                env.sim, env.course.terrain.true, center, crop_half_size=5.0, width=self.width, height=self.height
+            renderer = EnvRenderer(
+                env.sim, env.course.terrain.true, center, crop_half_size=3.5, width=self.width, height=self.height
             )
-            self.frames[key] = []
-        self.frames[key].append(self._renderers[key].render(self.robot, self.azimuth))
+            for flag in (mujoco.mjtRndFlag.mjRND_SHADOW, mujoco.mjtRndFlag.mjRND_REFLECTION):
+                renderer.renderer.scene.flags[flag] = False
+            self._renderers[key], self.frames[key] = renderer, []
+        if step % FRAME_EVERY == 0 or step == env.episode_steps:
+            self.frames[key].append(self._renderers[key].render(self.robot, self.azimuth))
         if step == env.episode_steps:
             del self._renderers[key]  # free the GL context
 
@@ -75,7 +82,8 @@ def write_video(path: Path, film: RunFilm, results: list[RunResult]) -> Path:
                 for r, clip in zip(runs, clips, strict=True):
                     ok = "reached" if r.metrics["success"][film.robot] else "not reached"
                     tag = " (untrained)" if r.source == "untrained" else ""
-                    text = f"{env_name}  {r.key.setting}{tag}  t = {t / FPS:4.1f} s  [{ok}]"
+                    seconds = min(t * FRAME_EVERY, r.traj.num_steps) * r.traj.dt
+                    text = f"{env_name}  {r.key.setting}{tag}  t = {seconds:4.1f} s  [{ok}]"
                     tiles.append(_label(clip[min(t, len(clip) - 1)], text))
                 writer.append_data(np.concatenate(tiles, axis=1))
     return path
