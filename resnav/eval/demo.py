@@ -36,8 +36,8 @@ FPS = 10  # playback: twice real time
 
 
 class RunFilm:
-    """``StepHook`` that renders one robot of every run at each navigation step (a ``CourseEnv`` renderer
-    on a crop of the course around the robot's lane)."""
+    """``StepHook`` that renders one robot of every run every ``FRAME_EVERY`` navigation steps, with a
+    renderer on a crop of the course around the robot's lane."""
 
     def __init__(self, robot: int = 0, width: int = 400, height: int = 300, azimuth: float = 45.0) -> None:
         self.robot, self.width, self.height, self.azimuth = robot, width, height, azimuth
