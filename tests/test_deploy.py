@@ -22,7 +22,6 @@ from resnav.rl.presets import get_preset
 from resnav.terrain import TerrainConfig
 from resnav.terrain.visibility import perceived_grid
 
-DEV_POLICY = Path("/tmp/loco_policy/policy.pt")
 SETTING = "ours"
 # The env samples the scan in float32 at world coordinates of tens of metres: its point positions are
 # rounded to ~5e-6 m, which a feature edge (slope ~10) turns into ~5e-5 m of height, x5 in scan units.
@@ -30,10 +29,10 @@ SCAN_ATOL = 5e-4
 
 
 def loco_policy() -> Path:
-    for path in (SHIPPED_POLICY_DIR / "policy.pt", DEV_POLICY):
+    for path in (SHIPPED_POLICY_DIR / "policy.pt",):
         if path.exists():
             return path
-    pytest.skip("no locomotion policy (checkpoints/locomotion/policy.pt)")
+    pytest.fail("no shipped locomotion policy at checkpoints/locomotion/policy.pt")
 
 
 @pytest.fixture(scope="module")

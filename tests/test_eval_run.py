@@ -21,17 +21,16 @@ from resnav.eval.nav import parse_seeds
 from resnav.eval.runner import RunKey, run_one
 from resnav.eval.settings import env_config, parse_settings
 
-DEV_POLICY = Path("/tmp/loco_policy/policy.pt")
 ENVS = "Obstacles-50,Pits-0"
 
 
 @pytest.fixture(scope="module")
 def loco_policy() -> str:
-    """The shipped locomotion policy, else the development one; skip when neither exists."""
-    for path in (SHIPPED_POLICY_DIR / "policy.pt", DEV_POLICY):
+    """The shipped locomotion policy (the nav stack drives it)."""
+    for path in (SHIPPED_POLICY_DIR / "policy.pt",):
         if path.exists():
             return str(path)
-    pytest.skip("no locomotion policy (checkpoints/locomotion/policy.pt)")
+    pytest.fail("no shipped locomotion policy at checkpoints/locomotion/policy.pt")
 
 
 def small_cfg(policy: str, robots: int = 4, seconds: float = 2.0) -> EvalConfig:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from dataclasses import replace
-from pathlib import Path
 
 import pytest
 import torch
@@ -13,15 +12,13 @@ from resnav.envs.mdp.nav_commands import NavigationGoalCfg
 from resnav.envs.navigation import NavigationEnv, NavigationEnvCfg
 from resnav.terrain import TerrainConfig
 
-DEV_POLICY = Path("/tmp/loco_policy/policy.pt")
-
 
 def loco_policy() -> str:
-    """The shipped locomotion policy, else the development one; skip when neither exists."""
-    for path in (SHIPPED_POLICY_DIR / "policy.pt", DEV_POLICY):
+    """The shipped locomotion policy (the nav stack drives it)."""
+    for path in (SHIPPED_POLICY_DIR / "policy.pt",):
         if path.exists():
             return str(path)
-    pytest.skip("no locomotion policy (checkpoints/locomotion/policy.pt)")
+    pytest.fail("no shipped locomotion policy at checkpoints/locomotion/policy.pt")
 
 
 def small_cfg(**kwargs) -> NavigationEnvCfg:

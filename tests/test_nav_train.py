@@ -13,17 +13,12 @@ from resnav.envs.navigation import NavigationEnv
 from resnav.navigators.policy import PolicyNavigator
 from resnav.rl.presets import PRESETS, get_preset
 
-DEV_POLICY_DIR = Path("/tmp/loco_policy")
-
 
 @pytest.fixture
 def loco_policy(monkeypatch: pytest.MonkeyPatch) -> None:
-    """The presets use the shipped locomotion policy; fall back to the development one."""
-    if (loco_controller.SHIPPED_POLICY_DIR / "policy.pt").exists():
-        return
-    if not (DEV_POLICY_DIR / "policy.pt").exists():
-        pytest.skip("no locomotion policy (checkpoints/locomotion/policy.pt)")
-    monkeypatch.setattr(loco_controller, "SHIPPED_POLICY_DIR", DEV_POLICY_DIR)
+    """The presets drive the shipped locomotion policy."""
+    if not (loco_controller.SHIPPED_POLICY_DIR / "policy.pt").exists():
+        pytest.fail("no shipped locomotion policy at checkpoints/locomotion/policy.pt")
 
 
 def test_all_six_settings_are_presets() -> None:
