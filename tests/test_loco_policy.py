@@ -44,7 +44,7 @@ def test_stands_still_on_a_zero_command(policy):
     assert velocities[-50:, :, :2].norm(dim=-1).mean() < 0.15
 
 
-_NOT_YET = "the policy shipped at iteration 800 does not do this yet (see checkpoints/locomotion/TRAINING.md)"
+_NOT_YET = "the policy shipped at iteration 980 does not do this yet (see checkpoints/locomotion/TRAINING.md)"
 
 
 @pytest.mark.parametrize(
@@ -52,9 +52,7 @@ _NOT_YET = "the policy shipped at iteration 800 does not do this yet (see checkp
     [
         (0.8, 0.0, 0.0),
         (0.0, 0.5, 0.0),
-        pytest.param(
-            (-0.5, 0.0, 0.0), marks=pytest.mark.xfail(reason=_NOT_YET + ": walk backward without falling", strict=True)
-        ),
+        (-0.5, 0.0, 0.0),
         pytest.param((0.0, 0.0, 0.8), marks=pytest.mark.xfail(reason=_NOT_YET + ": turn in place", strict=True)),
     ],
 )
