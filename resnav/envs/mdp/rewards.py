@@ -52,11 +52,6 @@ def joint_pos_limits(env, soft_ratio: float = 0.9) -> torch.Tensor:
     return ((mid - half - q).clamp(min=0) + (q - mid - half).clamp(min=0)).sum(dim=1)
 
 
-def termination(env) -> torch.Tensor:
-    """1 on steps that end in a failure (not a timeout)."""
-    return env.terminated.float()
-
-
 class FeetAirTime:
     """legged_gym's air-time reward: sum of (air time - ``target``) at each foot's first touchdown.
 
