@@ -141,9 +141,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     train = groups.add_parser("train", help="train a policy with PPO (rsl-rl-lib)")
     train.add_argument("task", choices=["loco", "nav"])
-    train.add_argument("--preset", default="rough")
+    train.add_argument("--preset", "--setting", dest="preset", default="rough", help="preset (nav: the setting)")
     train.add_argument("--resume", action="store_true", help="continue from the run's latest checkpoint")
-    train.add_argument("--run-dir", type=Path, default=None, help="default: logs/<task>_<preset>")
+    train.add_argument("--run-dir", type=Path, default=None, help="default: logs/<task>_<preset>[_seed<K>]")
     train.add_argument("--iterations", type=int, default=None, help="total iterations (default: the preset's)")
     train.add_argument("--seed", type=int, default=None)
     train.set_defaults(func=_train)

@@ -61,12 +61,13 @@ def test_rates_and_histories(env: NavigationEnv) -> None:
     assert torch.equal(env.torque_history[:, -4:], env.state.joint_torque)
 
 
-def test_command_clipped_to_velocity_limit(env: NavigationEnv) -> None:
-    actions = torch.tensor([[3.0, 4.0, 2.0], [0.1, 0.0, -0.5], [0.0, -2.0, -3.0], [0.0, 0.0, 0.0]])
+def test_command_clipped_to_velocity_limit_and_deadband(env: NavigationEnv) -> None:
+    actions = torch.tensor([[3.0, 4.0, 2.0], [0.3, 0.0, -0.5], [0.0, -2.0, -3.0], [0.1, 0.1, 0.4]])
     cmd = env.locomotion_command(actions)
     speed = cmd[:, :2].norm(dim=1)
     assert (speed <= env.velocity_limit + 1e-6).all()
-    assert cmd[1].tolist() == pytest.approx([0.1, 0.0, -0.5])
+    assert cmd[1].tolist() == pytest.approx([0.3, 0.0, -0.5])
+    assert cmd[3].tolist() == pytest.approx([0.0, 0.0, 0.4])  # 0.14 m/s: below the deadband, wz kept
     assert cmd[:, 2].abs().max() <= env.cfg.max_yaw_rate
     # direction kept when clipped
     assert cmd[0, 1] / cmd[0, 0] == pytest.approx(4.0 / 3.0)

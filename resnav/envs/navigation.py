@@ -146,6 +146,9 @@ class NavigationEnvCfg:
     loco_decimation: int = 4  # physics steps per locomotion step (200 -> 50 Hz)
     nav_decimation: int = 5  # locomotion steps per navigation step (50 -> 10 Hz)
     max_yaw_rate: float = 1.0  # |wz| the locomotion policy is commanded at most [rad/s]
+    # planar commands slower than this are zeroed: the locomotion policy only ever saw zero or
+    # >= VelocityCommandCfg.min_planar_speed (0.2 m/s), and drifted and sank on 0.05-0.15 m/s
+    min_planar_speed: float = 0.2
     action_clip: float = 5.0
     robot: RobotConfig = field(default_factory=RobotConfig)
     physics: PhysicsConfig = field(default_factory=PhysicsConfig)
@@ -308,10 +311,12 @@ class NavigationEnv(VecEnv):
         return self.obs_buf, rewards, dones, self.extras
 
     def locomotion_command(self, actions: torch.Tensor) -> torch.Tensor:
-        """The command the locomotion policy gets: planar speed <= v_bar, |wz| <= ``max_yaw_rate``."""
+        """The command the locomotion policy gets: planar speed <= v_bar, |wz| <= ``max_yaw_rate``,
+        and planar speeds below ``min_planar_speed`` zeroed (the locomotion policy's training deadband)."""
         planar = actions[:, :2]
         speed = planar.norm(dim=1, keepdim=True)
         scale = (self.goal.velocity_limit[:, None] / speed.clamp(min=1e-6)).clamp(max=1.0)
+        scale = scale * (speed >= self.cfg.min_planar_speed)
         wz = actions[:, 2:].clamp(-self.cfg.max_yaw_rate, self.cfg.max_yaw_rate)
         return torch.cat([planar * scale, wz], dim=1)
 

@@ -6,6 +6,7 @@ from collections.abc import Callable
 from dataclasses import replace
 
 from resnav.envs.locomotion import LocomotionEnvCfg
+from resnav.envs.mdp.commands import VelocityCommandCfg
 from resnav.envs.navigation import NavigationEnvCfg, navigation_observations
 from resnav.sim import PhysicsConfig
 from resnav.terrain import TerrainConfig
@@ -59,8 +60,14 @@ def loco_rough() -> tuple[LocomotionEnvCfg, dict]:
 
     Physics without noslip (25 % faster on the heightfield): a walking robot re-plants its
     feet long before MuJoCo's contact creep (a few mm per second at stance) matters.
+
+    Half the envs track a sampled heading (legged_gym), half a sampled yaw rate directly: the
+    navigator commands (vx, vy, wz) freely, turning in place included. Iterations 0-980 ran with
+    every walking env in heading mode, which left the policy unable to turn in place.
     """
-    env = LocomotionEnvCfg(num_envs=1024, physics=PhysicsConfig(noslip_iterations=0))
+    env = LocomotionEnvCfg(
+        num_envs=1024, physics=PhysicsConfig(noslip_iterations=0), commands=VelocityCommandCfg(heading_share=0.5)
+    )
     return env, ppo_mlp_cfg([512, 256, 128], steps=24, iterations=1500, save_interval=20)
 
 
@@ -99,7 +106,7 @@ def nav_ppo_cfg(memory: bool = True, latent_loss_coef: float = 1.0, steps: int =
     return {
         "num_steps_per_env": steps,
         "max_iterations": iterations,
-        "save_interval": 50,
+        "save_interval": 10,  # about 6 min at 512 envs x 48 steps on 2 cores
         "obs_groups": {
             "actor": ["scan", "proprio", "map", "nav"],
             "critic": ["priv_proprio", "ext_force", "priv_map", "nav"],

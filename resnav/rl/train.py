@@ -37,7 +37,7 @@ def train(
     if seed is not None:
         env_cfg.seed = seed
     torch.manual_seed(env_cfg.seed)
-    run_dir = Path(run_dir or f"logs/{task}_{preset}")
+    run_dir = Path(run_dir or f"logs/{task}_{preset}" + ("" if seed is None else f"_seed{seed}"))
     checkpoint = latest_checkpoint(run_dir)
     if checkpoint is not None and not resume:
         raise SystemExit(
