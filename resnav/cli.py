@@ -107,6 +107,15 @@ def _ship_loco(args: argparse.Namespace) -> int:
     return 0
 
 
+def _ship_nav(args: argparse.Namespace) -> int:
+    from resnav.eval.settings import run_dir
+    from resnav.rl.ship import ship_navigation
+
+    out = ship_navigation(args.run_dir, args.out or run_dir(args.setting, args.seed), args.checkpoint)
+    print(f"shipped {out}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="resnav", description="Resilient legged local navigation.")
     groups = parser.add_subparsers(dest="group", required=True)
@@ -199,6 +208,13 @@ def build_parser() -> argparse.ArgumentParser:
     ship_loco.add_argument("--checkpoint", type=Path, default=None, help="default: the run's latest")
     ship_loco.add_argument("--out", type=Path, default=Path("checkpoints/locomotion"))
     ship_loco.set_defaults(func=_ship_loco)
+    ship_nav = ship.add_parser("nav", help="copy a navigation run into checkpoints/navigation/<setting>/seed_<k>/")
+    ship_nav.add_argument("--run-dir", type=Path, required=True, help="e.g. logs/nav_ours_seed0")
+    ship_nav.add_argument("--setting", required=True)
+    ship_nav.add_argument("--seed", type=int, required=True)
+    ship_nav.add_argument("--checkpoint", type=Path, default=None, help="default: the run's latest")
+    ship_nav.add_argument("--out", type=Path, default=None, help="default: checkpoints/navigation/<setting>/seed_<k>")
+    ship_nav.set_defaults(func=_ship_nav)
 
     terrain = groups.add_parser("terrain", help="terrain pictures").add_subparsers(dest="command", required=True)
     preview = terrain.add_parser("preview", help="PNG of the training terrain and the test courses")

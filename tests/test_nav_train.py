@@ -51,3 +51,11 @@ def test_train_tiny_writes_checkpoint_and_policy_navigates(loco_policy, tmp_path
     navigator.reset(torch.tensor([0, 2]))
     h, _ = navigator.actor.get_hidden_state()
     assert (h[:, [0, 2]] == 0).all() and (h[:, 1] != 0).any()
+
+    # ship: the checkpoint and its config land where evaluation looks; a second ship refuses
+    shipped = tmp_path / "shipped" / "tiny" / "seed_0"
+    args = ["ship", "nav", "--run-dir", str(run_dir), "--setting", "tiny", "--seed", "0", "--out", str(shipped)]
+    assert main(args) == 0
+    assert (shipped / "model_1.pt").exists() and (shipped / "config.yaml").exists()
+    with pytest.raises(SystemExit, match="already holds model_1.pt"):
+        main(args)

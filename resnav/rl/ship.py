@@ -1,8 +1,11 @@
-"""``resnav ship loco``: turn a training run into the shipped locomotion checkpoint folder.
+"""``resnav ship loco|nav``: turn a training run into a shipped checkpoint folder.
 
-The folder holds ``policy.pt`` (TorchScript actor: normaliser + MLP, what the navigation env
-loads), ``model.pt`` (the rsl-rl checkpoint, to resume or fine-tune), ``config.yaml`` (the
-exact config of the run) and ``TRAINING.md`` (iterations, env steps, wall time, metrics).
+Locomotion: the folder holds ``policy.pt`` (TorchScript actor: normaliser + MLP, what the
+navigation env loads), ``model.pt`` (the rsl-rl checkpoint, to resume or fine-tune), the run's
+``config*.yaml`` and ``TRAINING.md`` (iterations, env steps, wall time, metrics).
+
+Navigation: ``checkpoints/navigation/<setting>/seed_<k>/`` holds the rsl-rl checkpoint
+``model_<it>.pt`` (what evaluation, export and the demo load) and the run's ``config*.yaml``.
 """
 
 from __future__ import annotations
@@ -33,6 +36,22 @@ def ship_locomotion(
     out_dir.mkdir(parents=True, exist_ok=True)
     export_policy(checkpoint, out_dir / "policy.pt", train_cfg, env)
     shutil.copy2(checkpoint, out_dir / "model.pt")
+    for config in sorted(run_dir.glob("config*.yaml")):
+        shutil.copy2(config, out_dir / config.name)
+    return out_dir
+
+
+def ship_navigation(run_dir: Path, out_dir: Path, checkpoint: Path | None = None) -> Path:
+    """Copy ``checkpoint`` (default: the run's latest) and the run's configs into ``out_dir``;
+    refuses when ``out_dir`` already holds a checkpoint."""
+    run_dir, out_dir = Path(run_dir), Path(out_dir)
+    checkpoint = Path(checkpoint) if checkpoint else latest_checkpoint(run_dir)
+    if checkpoint is None or not checkpoint.exists():
+        raise SystemExit(f"no checkpoint to ship in {run_dir}")
+    if out_dir.is_dir() and latest_checkpoint(out_dir) is not None:
+        raise SystemExit(f"{out_dir} already holds {latest_checkpoint(out_dir).name}; move it away first")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    shutil.copy2(checkpoint, out_dir / checkpoint.name)
     for config in sorted(run_dir.glob("config*.yaml")):
         shutil.copy2(config, out_dir / config.name)
     return out_dir
