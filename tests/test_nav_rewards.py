@@ -64,3 +64,15 @@ def test_event_and_rate_terms() -> None:
     env.actions = torch.tensor([[1.5, 0.0, 0.0], [0.3, 0.0, 0.0]])
     env.velocity_limit = torch.tensor([1.0, 1.0])
     assert r.overspeed(env).tolist() == pytest.approx([0.25, 0.0])
+
+
+def test_progress_pays_per_metre_of_approach_and_nothing_after_a_reset() -> None:
+    env = fake_env([5.0, 5.0], [4.0, 3.0])
+    env.num_envs, env.device = 2, torch.device("cpu")
+    progress = r.TargetProgress(env)
+    assert progress(env).tolist() == [0.0, 0.0]  # no previous distance yet
+    env.target_pos_w[:, 0] = torch.tensor([3.5, 3.2])  # robot 0 approached 0.5 m, robot 1 receded 0.2 m
+    assert progress(env) * env.step_dt == pytest.approx(torch.tensor([0.5, -0.2]))
+    progress.reset(torch.tensor([1]))
+    env.target_pos_w[:, 0] = torch.tensor([3.0, 1.0])
+    assert progress(env) * env.step_dt == pytest.approx(torch.tensor([0.5, 0.0]))

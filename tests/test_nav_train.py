@@ -57,5 +57,5 @@ def test_train_tiny_writes_checkpoint_and_policy_navigates(loco_policy, tmp_path
     args = ["ship", "nav", "--run-dir", str(run_dir), "--setting", "tiny", "--seed", "0", "--out", str(shipped)]
     assert main(args) == 0
     assert (shipped / "model_1.pt").exists() and (shipped / "config.yaml").exists()
-    with pytest.raises(SystemExit, match="already holds model_1.pt"):
+    with pytest.raises(SystemExit, match=r"already holds model_1\.pt"):
         main(args)

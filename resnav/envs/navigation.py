@@ -128,6 +128,7 @@ def navigation_rewards() -> dict[str, RewTerm]:
         "base_collision": RewTerm(r.base_collision, -0.5),
         "thigh_collision": RewTerm(r.thigh_collision, -0.2),
         "time": RewTerm(r.time_penalty, -0.25, {"radius": 0.5}),
+        "progress": RewTerm(r.TargetProgress, 1.0),  # shaping, not in the paper (see its docstring)
         "energy": RewTerm(r.energy, -2e-4),
         "action_rate": RewTerm(r.action_rate, -0.1),
         "action_magnitude": RewTerm(r.action_magnitude, -0.02),

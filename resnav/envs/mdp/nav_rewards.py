@@ -6,7 +6,9 @@ The reward manager multiplies each term by ``weight * dt`` (dt = 0.1 s at 10 Hz)
   (``T - t < T_r``), divided by ``window_s``: a config weight is the reward of spending the
   whole window at zero error, independent of T_r and of the policy rate;
 - event terms return ``events / dt``: their weight is the reward per event (per 0.1 s step);
-- regularizers are rates: their weight is the reward per second per unit of the term.
+- regularizers are rates: their weight is the reward per second per unit of the term;
+- ``TargetProgress``, not in the paper, is shaping: its weight is the reward per metre of
+  approach (see its docstring).
 """
 
 from __future__ import annotations
@@ -70,6 +72,29 @@ def thigh_collision(env, threshold: float = 1.0) -> torch.Tensor:
 def time_penalty(env, radius: float) -> torch.Tensor:
     """1 per second while the base is farther than ``radius`` from the target."""
     return (target_distance(env) > radius).float()
+
+
+# ---------------------------------------------------------------------------- shaping
+class TargetProgress:
+    """Planar approach to the target per second, ``(d_prev - d) / dt``: not a term of the paper.
+
+    Potential-based shaping with the potential -d (Ng et al. 1999, with gamma ~ 1) leaves the
+    optimal policy unchanged but gives a direction long before the final window pays; this
+    project adds it so that PPO learns within a 2-core CPU budget. Weight 0 restores the
+    paper's reward. The first step of an episode (no previous distance) pays nothing.
+    """
+
+    def __init__(self, env) -> None:
+        self.previous = torch.full((env.num_envs,), float("nan"), device=env.device)
+
+    def __call__(self, env) -> torch.Tensor:
+        distance = target_distance(env)
+        progress = torch.nan_to_num(self.previous - distance, nan=0.0)
+        self.previous = distance.clone()
+        return progress / env.step_dt
+
+    def reset(self, env_ids: torch.Tensor) -> None:
+        self.previous[env_ids] = float("nan")
 
 
 # ---------------------------------------------------------------------------- regularizers
