@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from resnav.planner import FieldConfig, build_fields, pool_blocks, signed_distance
-from resnav.planner.fields import clip_to_map, sample_with_gradient
+from resnav.planner.fields import clip_to_map, sample_upwind_direction, sample_with_gradient
 
 RES = 0.08
 N = 100  # 8 m at 8 cm
@@ -99,6 +99,30 @@ def test_sampling_is_exact_on_a_linear_field() -> None:
     value, grad = sample_with_gradient(field, RES, points)
     np.testing.assert_allclose(value, 2.0 * points[:, 0] - 0.5 * points[:, 1] + 1.0, atol=1e-9)
     np.testing.assert_allclose(grad, np.tile([2.0, -0.5], (3, 1)), atol=1e-9)
+
+
+def test_upwind_direction_is_the_gradient_direction_on_a_linear_field() -> None:
+    x = (np.arange(N) - (N - 1) / 2) * RES
+    field = 2.0 * x[:, None] - 0.5 * x[None, :] + 1.0
+    points = np.array([[0.0, 0.0], [0.31, -0.07], [-1.23, 2.5]])
+    value, direction = sample_upwind_direction(field, RES, points)
+    np.testing.assert_allclose(value, 2.0 * points[:, 0] - 0.5 * points[:, 1] + 1.0, atol=1e-9)
+    np.testing.assert_allclose(direction, np.tile([2.0, -0.5], (3, 1)) / np.hypot(2.0, 0.5), atol=1e-9)
+
+
+def test_upwind_direction_in_a_narrow_corridor_ignores_the_walls() -> None:
+    """Arrival times along a corridor two cells wide (axis 1 = 49, 50) that descend along axis 0,
+    between expensive cells whose times are far higher: central differences read the walls and
+    turn the descent sideways; the upwind direction follows the corridor."""
+    x = (np.arange(N) - (N - 1) / 2) * RES
+    field = np.tile(x[:, None] * 1.0 + 5.0, (1, N))
+    field[:, :49] += 8.0
+    field[:, 51:] += 3.0
+    point = np.array([[0.1, -0.02]])  # inside the corridor, a little off its centre line
+    _, central = sample_with_gradient(field, RES, point)
+    assert abs(central[0, 1]) > abs(central[0, 0])  # the wall dominates
+    _, direction = sample_upwind_direction(field, RES, point)
+    np.testing.assert_allclose(direction[0], [1.0, 0.0], atol=1e-9)
 
 
 def test_pool_blocks_keeps_the_extreme_of_each_block() -> None:

@@ -1,4 +1,4 @@
-"""Planner in closed loop: kinematic rollouts on real terrain maps, and the physics tests it awaits.
+"""Planner in closed loop: kinematic rollouts on real terrain maps (physics: ``test_closed_loop_planner.py``).
 
 A kinematic rollout integrates the commanded twist exactly (perfect velocity tracking) at 10 Hz;
 each step the planner reads the perceived 8 m map from ``TraversabilityMap`` like in the envs.
@@ -111,28 +111,17 @@ def test_invisible_wall_the_planner_drives_into_it() -> None:
 
 
 def test_obstacle_course_fully_visible_reaches_most_targets() -> None:
-    """Regression guard, not the paper's figure (its Planner reaches 100 %): 7 of these 10 lanes
-    succeed today; the others dither left-right in front of an obstacle on the straight line."""
+    """Regression guard, not the paper's figure (its Planner reaches 100 %): 9 of these 10 lanes
+    succeed today (7 while the geodesic direction came from central differences, which in the
+    narrow corridors the clearance leaves flipped from step to step: lanes 1 and 7 dithered on the
+    spot). Lane 3 still runs out of time, switching between two routes around a marginal gap."""
     course = build_course(CourseConfig(num_lanes=10, seed=1))
     n = len(course.starts)
     visible = torch.ones(n, course.terrain.num_features + 1, dtype=torch.bool)
     start, target = torch.as_tensor(course.starts).float(), torch.as_tensor(course.targets).float()
     _, reached, hits = rollout(course.terrain, course.layers, start, torch.as_tensor(course.start_yaw), target, visible)
-    assert (reached >= 0).float().mean() >= 0.6, f"reached: {reached.tolist()}"
+    assert (reached >= 0).float().mean() >= 0.9, f"reached: {reached.tolist()}"
     assert hits.float().mean() < 0.01, f"collision steps per lane: {hits.sum(0).tolist()}"
-
-
-LOCO_POLICY = Path(__file__).resolve().parents[1] / "checkpoints" / "locomotion" / "policy.pt"
-
-
-@pytest.mark.skipif(not LOCO_POLICY.exists(), reason="needs the shipped locomotion policy")
-def test_physics_course_fully_visible_reaches_90_percent() -> None:
-    pytest.skip("needs an evaluation course in the navigation env (resnav.eval, in progress)")
-
-
-@pytest.mark.skipif(not LOCO_POLICY.exists(), reason="needs the shipped locomotion policy")
-def test_physics_invisible_wall_presses_or_stalls() -> None:
-    pytest.skip("needs an evaluation course in the navigation env (resnav.eval, in progress)")
 
 
 def test_wall_scene_is_what_the_tests_assume() -> None:

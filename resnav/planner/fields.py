@@ -17,8 +17,13 @@ cells are unknown; they count as free, at an extra geodesic cost.
   goal, or, for a goal still beyond, from the arc of the circle around it that reaches one cell
   into the domain. ``Fields.geodesic`` covers that grown domain, on the map's centre.
 
-``Fields.sample`` reads a field and its normalised gradient (ascending) at body points, by
-bilinear interpolation of central differences, so no full gradient image is ever built.
+``Fields.sample`` reads a field and its normalised gradient (ascending) at body points, so no
+full gradient image is ever built: for the SDF by bilinear interpolation of central differences;
+for the geodesic field by bilinear interpolation of the cells' unit upwind differences (see
+``sample_upwind_direction``). The clearance leaves corridors only a few 16 cm cells wide between
+cells of 21 x the cost, whose arrival times are far higher; central differences there read those
+walls and point across the corridor, or back, depending on where in the cell the robot stands,
+so the commanded direction flipped from step to step and the robot dithered on the spot.
 """
 
 from __future__ import annotations
@@ -105,11 +110,9 @@ def seed_radius(goal_xy: np.ndarray, shape: tuple[int, int], resolution: float) 
 _PATCH = np.arange(-1, 3)
 
 
-def sample_with_gradient(field: np.ndarray, resolution: float, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Bilinear value [P] and gradient [P, 2] (central differences) of ``field`` at map points [P, 2].
-
-    Points outside the map read its edge (the gradient there is that of the nearest interior cell).
-    """
+def _patches(field: np.ndarray, resolution: float, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The 4 x 4 cells [P, 4, 4] around map points [P, 2] and the bilinear weights [P, 2, 2] of their
+    middle 2 x 2 cells. Points outside the map read its edge."""
     shape = np.asarray(field.shape)
     if points.ndim != 2 or points.shape[1] != 2:
         raise ValueError(f"points must be [P, 2], got {points.shape}")
@@ -121,10 +124,39 @@ def sample_with_gradient(field: np.ndarray, resolution: float, points: np.ndarra
     offsets = (_PATCH[:, None] * shape[1] + _PATCH).ravel()
     patch = field.ravel()[(base[:, 0] * shape[1] + base[:, 1])[:, None] + offsets].reshape(-1, 4, 4)
     wt = np.stack([1.0 - t, t], axis=-1)  # [P, axis, 2]
-    w = wt[:, 0, :, None] * wt[:, 1, None, :]  # [P, 2, 2] weights of the 2 x 2 cells around the point
+    return patch, wt[:, 0, :, None] * wt[:, 1, None, :]
+
+
+def sample_with_gradient(field: np.ndarray, resolution: float, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Bilinear value [P] and gradient [P, 2] (central differences) of ``field`` at map points [P, 2].
+
+    Points outside the map read its edge (the gradient there is that of the nearest interior cell).
+    """
+    patch, w = _patches(field, resolution, points)
     diff = np.stack([patch[:, 2:, 1:3] - patch[:, :2, 1:3], patch[:, 1:3, 2:] - patch[:, 1:3, :2]], axis=1)
     value = (patch[:, 1:3, 1:3] * w).sum((1, 2))
     return value, (diff * w[:, None]).sum((2, 3)) / (2 * resolution)
+
+
+def sample_upwind_direction(field: np.ndarray, resolution: float, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Bilinear value [P] and ascending direction [P, 2] of an arrival-time ``field`` at map points [P, 2].
+
+    Each of the 2 x 2 cells around a point takes the upwind (Godunov) difference along each axis:
+    the one-sided difference towards its lower neighbour, or none where both neighbours are
+    higher, as in first-order Fast Marching's own update. The cells' unit directions are then
+    blended bilinearly. Unlike central differences, this does not read across a cost wall: in a
+    corridor of cheap cells between expensive ones, the expensive cells' far higher arrival times
+    do not enter a cheap cell's gradient, and an expensive cell's steep gradient weighs no more
+    than a cheap one's. Points outside the map read its edge.
+    """
+    patch, w = _patches(field, resolution, points)
+    centre = patch[:, 1:3, 1:3]
+    before = np.stack([patch[:, :2, 1:3], patch[:, 1:3, :2]], axis=1)  # [P, axis, 2, 2] neighbours at -1
+    after = np.stack([patch[:, 2:, 1:3], patch[:, 1:3, 2:]], axis=1)  # and at +1
+    mid = centre[:, None]
+    grad = np.where(before <= after, np.maximum(mid - before, 0.0), np.minimum(after - mid, 0.0))
+    unit = grad / np.maximum(np.sqrt((grad * grad).sum(1, keepdims=True)), 1e-300)
+    return (centre * w).sum((1, 2)), (unit * w[:, None]).sum((2, 3))
 
 
 @dataclass
@@ -145,13 +177,13 @@ class Fields:
 
     def sample(self, name: FieldName, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Value [P] and unit ascending gradient [P, 2] (zero where flat) of field ``name`` at ``points`` [P, 2]."""
+        points = np.asarray(points, dtype=np.float64)
         if name == "sdf":
-            field, res = self.sdf, self.resolution
+            value, grad = sample_with_gradient(self.sdf, self.resolution, points)
         elif name == "geodesic":
-            field, res = self.geodesic, self.geodesic_resolution
+            value, grad = sample_upwind_direction(self.geodesic, self.geodesic_resolution, points)
         else:
             raise ValueError(f"field name must be 'sdf' or 'geodesic', got {name!r}")
-        value, grad = sample_with_gradient(field, res, np.asarray(points, dtype=np.float64))
         norm = np.sqrt((grad * grad).sum(-1, keepdims=True))
         return value, np.divide(grad, norm, out=np.zeros_like(grad), where=norm > 1e-9)
 
