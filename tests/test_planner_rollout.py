@@ -7,10 +7,8 @@ each step the planner reads the perceived 8 m map from ``TraversabilityMap`` lik
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
-import pytest
 import torch
 
 from resnav.navigators import NavBatch
