@@ -44,16 +44,13 @@ def test_stands_still_on_a_zero_command(policy):
     assert velocities[-50:, :, :2].norm(dim=-1).mean() < 0.15
 
 
-_NOT_YET = "the policy shipped at iteration 980 does not do this yet (see checkpoints/locomotion/TRAINING.md)"
-
-
 @pytest.mark.parametrize(
     "command",
     [
         (0.8, 0.0, 0.0),
         (0.0, 0.5, 0.0),
         (-0.5, 0.0, 0.0),
-        pytest.param((0.0, 0.0, 0.8), marks=pytest.mark.xfail(reason=_NOT_YET + ": turn in place", strict=True)),
+        (0.0, 0.0, 0.8),  # turn in place
     ],
 )
 def test_walks_where_it_is_told(policy, command):
