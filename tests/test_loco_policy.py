@@ -58,3 +58,16 @@ def test_walks_where_it_is_told(policy, command):
     assert not failed.any()
     achieved = velocities[-100:].mean(dim=(0, 1))  # the last 2 s
     assert torch.allclose(achieved, torch.tensor(command), atol=0.25), f"commanded {command}, achieved {achieved}"
+
+
+def test_issue_criteria_one_metre_in_three_seconds_and_turning_at_one_rad_per_s(policy):
+    """The acceptance numbers: > 1 m forward in 3 s at vx = 1 m/s, and a turn at wz = 1 rad/s."""
+    dt = 0.02
+    velocities, failed = _run(policy, (1.0, 0.0, 0.0), seconds=3.0)
+    assert not failed.any()
+    forward = velocities[:, :, 0].sum(dim=0) * dt  # base-frame distance walked
+    assert (forward > 1.0).all(), f"walked {forward.tolist()} m"
+    velocities, failed = _run(policy, (0.0, 0.0, 1.0), seconds=3.0)
+    assert not failed.any()
+    turned = velocities[:, :, 2].sum(dim=0) * dt
+    assert (turned > 1.5).all(), f"turned {turned.tolist()} rad in 3 s"
