@@ -142,7 +142,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--checkpoint",
         type=Path,
         default=None,
-        help="model_<it>.pt or run dir (default: checkpoints/navigation/<setting>/)",
+        help="model_<it>.pt or run dir (default: checkpoints/navigation/<setting>/seed_0/)",
     )
     export.add_argument("--loco-policy", type=Path, default=None, help="locomotion TorchScript for the check rollout")
     export.add_argument("--steps", type=int, default=200, help="navigation steps of the torch/ONNX check rollout")

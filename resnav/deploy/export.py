@@ -64,10 +64,10 @@ class GroupInputPolicy(nn.Module):
         return obs + state
 
 
-def resolve_checkpoint(setting: str, checkpoint: Path | str | None = None) -> Path:
+def resolve_checkpoint(setting: str, checkpoint: Path | str | None = None, seed: int = 0) -> Path:
     """``checkpoint`` (a file, or a run directory: its latest ``model_<it>.pt``), by default the shipped
-    ``checkpoints/navigation/<setting>/``; raises ``FileNotFoundError`` saying what to do."""
-    path = Path(checkpoint) if checkpoint is not None else SHIPPED_NAV_DIR / setting
+    ``checkpoints/navigation/<setting>/seed_<seed>/``; raises ``FileNotFoundError`` saying what to do."""
+    path = Path(checkpoint) if checkpoint is not None else SHIPPED_NAV_DIR / setting / f"seed_{seed}"
     if checkpoint is None and not path.exists():
         raise FileNotFoundError(
             f"no shipped checkpoint for setting {setting!r} ({path} is missing); train one with "
