@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from resnav.terrain.config import TerrainConfig, TraversabilityConfig
+from resnav.terrain.config import CourseConfig, CourseKind, TerrainConfig, TraversabilityConfig
+from resnav.terrain.courses import TestCourse
 from resnav.terrain.features import Feature, stamp
 from resnav.terrain.grid import HeightGrid
 from resnav.terrain.shapes import Shape
@@ -25,3 +26,22 @@ def flat_with(
         feats.append(stamp(true, base, ids, kind, kind, shape, height, 0, len(feats) + 1))  # type: ignore[arg-type]
     terrain = Terrain(HeightGrid(true, res, base.origin), base, ids, tuple(feats))
     return terrain, TraversabilityLayers.build(terrain, TraversabilityConfig())
+
+
+def flat_course(
+    items: list[tuple[str, Shape, float]],
+    kind: CourseKind,
+    starts: list[tuple[float, float]],
+    targets: list[tuple[float, float]],
+    size: float = 8.0,
+) -> TestCourse:
+    """A test course on ``flat_with(items, size)``: one lane per start (x, y) facing +x, with its target."""
+    terrain, layers = flat_with(items, size=size)
+    return TestCourse(
+        config=CourseConfig(kind=kind, num_lanes=len(starts)),
+        terrain=terrain,
+        layers=layers,
+        starts=np.array([[x, y, 0.0] for x, y in starts]),
+        targets=np.array([[x, y, 0.0] for x, y in targets]),
+        start_yaw=np.zeros(len(starts)),
+    )

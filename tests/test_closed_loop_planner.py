@@ -17,7 +17,7 @@ from resnav.eval.settings import env_config
 from resnav.planner import RmpPlanner
 from resnav.terrain import CourseConfig, TestCourse, build_course
 from resnav.terrain.shapes import Box
-from tests.terrain_helpers import flat_with
+from tests.terrain_helpers import flat_course
 
 LOCO_POLICY = SHIPPED_POLICY_DIR / "policy.pt"
 
@@ -52,15 +52,7 @@ def test_fully_visible_small_course_reaches_90_percent(loco_policy: str) -> None
 
 def invisible_wall_course() -> TestCourse:
     """A 3 m wide, 1 m tall wall across the straight line from (-3, 0.2) to (3, 0), as one lane."""
-    terrain, layers = flat_with([("obstacle", Box(0.0, 0.0, 0.15, 1.5), 1.0)], size=12.0)
-    return TestCourse(
-        config=CourseConfig(num_lanes=1),
-        terrain=terrain,
-        layers=layers,
-        starts=np.array([[-3.0, 0.2, 0.0]]),
-        targets=np.array([[3.0, 0.0, 0.0]]),
-        start_yaw=np.zeros(1),
-    )
+    return flat_course([("obstacle", Box(0.0, 0.0, 0.15, 1.5), 1.0)], "obstacles", [(-3.0, 0.2)], [(3.0, 0.0)], 12.0)
 
 
 def test_invisible_wall_presses_against_it_or_stalls(loco_policy: str) -> None:

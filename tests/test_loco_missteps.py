@@ -7,7 +7,6 @@ forward command, so its height scan sees flat ground where the feature is.
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 import torch
 
@@ -15,9 +14,9 @@ from resnav.envs.loco_controller import SHIPPED_POLICY_DIR
 from resnav.envs.mdp.contacts import BASE_ID, LEG_COLLISION_IDS
 from resnav.eval.course_env import CourseEnv, EvalConfig, TestEnvSpec, course_env_cfg
 from resnav.eval.settings import env_config
-from resnav.terrain import CourseConfig, TestCourse
+from resnav.terrain import TestCourse
 from resnav.terrain.shapes import Box
-from tests.terrain_helpers import flat_with
+from tests.terrain_helpers import flat_course
 
 LOCO_POLICY = SHIPPED_POLICY_DIR / "policy.pt"
 LANES_Y = (-0.9, -0.3, 0.3, 0.9)  # robots side by side (each in its own world), facing +x
@@ -25,16 +24,9 @@ START_X = -1.6
 
 
 def scene(kind: str, shape: Box, height: float) -> TestCourse:
-    terrain, layers = flat_with([(kind, shape, height)], size=8.0)
-    starts = np.array([[START_X, y, 0.0] for y in LANES_Y])
-    return TestCourse(
-        config=CourseConfig(kind="obstacles" if kind == "obstacle" else "pits", num_lanes=len(LANES_Y)),
-        terrain=terrain,
-        layers=layers,
-        starts=starts,
-        targets=starts + np.array([6.0, 0.0, 0.0]),
-        start_yaw=np.zeros(len(LANES_Y)),
-    )
+    starts = [(START_X, y) for y in LANES_Y]
+    course_kind = "obstacles" if kind == "obstacle" else "pits"
+    return flat_course([(kind, shape, height)], course_kind, starts, [(x + 6.0, y) for x, y in starts])
 
 
 def walk_blind(course: TestCourse, command: tuple[float, float, float], seconds: float):

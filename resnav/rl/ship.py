@@ -48,8 +48,9 @@ def ship_navigation(run_dir: Path, out_dir: Path, checkpoint: Path | None = None
     checkpoint = Path(checkpoint) if checkpoint else latest_checkpoint(run_dir)
     if checkpoint is None or not checkpoint.exists():
         raise SystemExit(f"no checkpoint to ship in {run_dir}")
-    if out_dir.is_dir() and latest_checkpoint(out_dir) is not None:
-        raise SystemExit(f"{out_dir} already holds {latest_checkpoint(out_dir).name}; move it away first")
+    shipped = latest_checkpoint(out_dir)
+    if shipped is not None:
+        raise SystemExit(f"{out_dir} already holds {shipped.name}; move it away first")
     out_dir.mkdir(parents=True, exist_ok=True)
     shutil.copy2(checkpoint, out_dir / checkpoint.name)
     for config in sorted(run_dir.glob("config*.yaml")):

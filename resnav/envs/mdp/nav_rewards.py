@@ -90,7 +90,7 @@ class TargetProgress:
     def __call__(self, env) -> torch.Tensor:
         distance = target_distance(env)
         progress = torch.nan_to_num(self.previous - distance, nan=0.0)
-        self.previous = distance.clone()
+        self.previous = distance
         return progress / env.step_dt
 
     def reset(self, env_ids: torch.Tensor) -> None:
