@@ -48,7 +48,8 @@ def train(
         raise SystemExit(f"--resume: no model_*.pt in {run_dir}")
     # The first run writes config.yaml; a resume records its own config next to it (never overwrites).
     config_name = "config.yaml" if checkpoint is None else f"config_resume_{checkpoint.stem}.yaml"
-    dump_yaml(run_dir / config_name, task=task, preset=preset, env=env_cfg, train=train_cfg)
+    config_path = dump_yaml(run_dir / config_name, task=task, preset=preset, env=env_cfg, train=train_cfg)
+    print(f"config: {config_path}")
 
     env = make_env(task, env_cfg)
     runner = ResnavRunner(env, train_cfg, log_dir=str(run_dir), device="cpu")

@@ -26,6 +26,19 @@ def to_plain(value: Any) -> Any:
     return value
 
 
-def dump_yaml(path: Path, **sections: Any) -> None:
+def dump_yaml(path: Path, **sections: Any) -> Path:
+    """Write ``sections`` to ``path`` without replacing a different file there.
+
+    An identical file is kept as it is; a different one stays, and the config goes to the first
+    free numbered sibling (``config_resume_model_290_2.yaml``). Returns the path that holds it.
+    """
+    text = yaml.safe_dump({k: to_plain(v) for k, v in sections.items()}, sort_keys=False)
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(yaml.safe_dump({k: to_plain(v) for k, v in sections.items()}, sort_keys=False))
+    candidate, number = path, 1
+    while candidate.exists():
+        if candidate.read_text() == text:
+            return candidate
+        number += 1
+        candidate = path.with_name(f"{path.stem}_{number}{path.suffix}")
+    candidate.write_text(text)
+    return candidate
