@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from resnav.eval.metrics import NEVER, Trajectories, first_arrival, robot_metrics, summarize
+from resnav.eval.metrics import NEVER, Trajectories, first_arrival, robot_metrics, stalled, summarize
 from resnav.eval.stats import mean_std, welch_p
 
 T, DT = 10, 0.1
@@ -42,10 +42,29 @@ def test_metrics_of_hand_made_trajectories() -> None:
     np.testing.assert_array_equal(m["collisions"], [0, 3, 2, 0])
     np.testing.assert_allclose(m["time"], [0.5, 30.0, 30.0, 0.4])
     np.testing.assert_array_equal(m["fell"], [False, False, True, True])
+    np.testing.assert_array_equal(m["stalled"], [False, True, False, False])  # 1 stood 3 m short all along
     s = summarize(m)
     assert s["success"] == pytest.approx(0.5)
     assert s["collisions"] == pytest.approx(1.25)
     assert s["time"] == pytest.approx((0.5 + 30 + 30 + 0.4) / 4)
+
+
+def test_stalled_robot_stays_put_for_the_final_window_and_a_moving_one_does_not() -> None:
+    """Three failed, upright robots over 10 s: one stuck for the last 6 s, one creeping 0.1 m/s,
+    one moving until 4 s before the end."""
+    steps, n, dt = 100, 3, 0.1
+    t = np.arange(steps + 1) * dt
+    x = np.stack([np.minimum(t, 4.0) * 0.5, t * 0.1, np.minimum(t, 6.0) * 0.5], axis=1)
+    pos = np.stack([x, np.zeros_like(x)], axis=-1)
+    traj = Trajectories(
+        pos, np.zeros((steps + 1, n)), np.zeros((steps, n), bool), np.zeros((steps, n), bool), np.full((n, 2), 9.0), dt
+    )
+    np.testing.assert_array_equal(stalled(traj, window_s=5.0, distance=0.25), [True, False, False])
+    np.testing.assert_array_equal(stalled(traj, window_s=3.0, distance=0.25), [True, False, True])
+    np.testing.assert_array_equal(stalled(traj, window_s=5.0, distance=0.6), [True, True, True])  # crept 0.5 m
+    np.testing.assert_array_equal(stalled(traj, window_s=7.0, distance=0.25), [False, False, False])
+    fallen = Trajectories(pos, traj.yaw, traj.base_contact, np.ones((steps, n), bool), traj.target, dt)
+    assert not stalled(fallen).any(), "a fallen robot is counted as a fall, not as stalled"
 
 
 def test_radius_is_strict_and_configurable() -> None:

@@ -90,13 +90,13 @@ def write_video(path: Path, film: RunFilm, results: list[RunResult]) -> Path:
 
 
 def summary_table(results: list[RunResult]) -> str:
-    head = ("environment", "setting", "success", "collisions", "time [s]", "falls")
-    lines = ["{:13s} {:8s} {:>8s} {:>11s} {:>9s} {:>6s}  policy".format(*head)]
+    head = ("environment", "setting", "success", "collisions", "time [s]", "falls", "stalls")
+    lines = ["{:13s} {:8s} {:>8s} {:>11s} {:>9s} {:>6s} {:>6s}  policy".format(*head)]
     for r in results:
         s = r.summary
         lines.append(
             f"{r.key.env.name:13s} {r.key.setting:8s} {100 * s['success']:7.0f}% {s['collisions']:11.1f} "
-            f"{s['time']:9.1f} {100 * s['fell']:5.0f}%  {r.source}"
+            f"{s['time']:9.1f} {100 * s['fell']:5.0f}% {100 * s['stalled']:5.0f}%  {r.source}"
         )
     return "\n".join(lines)
 

@@ -9,6 +9,10 @@
   colliding any more).
 - **Time cost**: the time of the first arrival, or ``failure_time`` (30 s) on failure.
 
+Beyond the paper, each failure is split by how it ended: **fell**, or **stalled** (upright, but
+within ``stall_distance`` of its final position for the last ``stall_window_s``: stuck at a pit's
+edge or against an obstacle, or standing still), or neither (still moving when the time ran out).
+
 Arrays are numpy; a step index ``t`` in [0, T) is the navigation step that ends at time
 ``(t + 1) * dt``.
 """
@@ -26,6 +30,8 @@ NEVER = -1  # step index of an event that did not happen
 class MetricsConfig:
     radius: float = 0.5  # [m] planar distance to the target that counts as reached
     failure_time: float = 30.0  # [s] time cost of a failed episode (paper: any value >= 18 s)
+    stall_window_s: float = 5.0  # [s] final stretch of the episode a stalled robot stays put in
+    stall_distance: float = 0.25  # [m] planar radius around its final position a stalled robot stays in
 
 
 @dataclass
@@ -102,17 +108,26 @@ def time_cost(traj: Trajectories, radius: float = 0.5, failure_time: float = 30.
     return np.where(arrived != NEVER, (arrived + 1) * traj.dt, failure_time)
 
 
+def stalled(traj: Trajectories, radius: float = 0.5, window_s: float = 5.0, distance: float = 0.25) -> np.ndarray:
+    """Bool [N]: failed without a fall, staying within ``distance`` of the final position for the last ``window_s``."""
+    steps = min(traj.num_steps, max(1, round(window_s / traj.dt)))
+    final = traj.pos[-1]
+    extent = np.linalg.norm(traj.pos[-steps - 1 :] - final[None], axis=-1).max(axis=0)
+    return (extent < distance) & ~success(traj, radius) & (first_fall(traj) == NEVER)
+
+
 def robot_metrics(traj: Trajectories, cfg: MetricsConfig | None = None) -> dict[str, np.ndarray]:
-    """Per-robot ``success``, ``collisions``, ``time`` and ``fell`` (any fall in the episode)."""
+    """Per-robot ``success``, ``collisions``, ``time``, ``fell`` (any fall in the episode) and ``stalled``."""
     cfg = cfg or MetricsConfig()
     return {
         "success": success(traj, cfg.radius),
         "collisions": base_collisions(traj),
         "time": time_cost(traj, cfg.radius, cfg.failure_time),
         "fell": first_fall(traj) != NEVER,
+        "stalled": stalled(traj, cfg.radius, cfg.stall_window_s, cfg.stall_distance),
     }
 
 
 def summarize(metrics: dict[str, np.ndarray]) -> dict[str, float]:
-    """Means over robots: success rate, mean base collisions, mean time cost, fall rate."""
+    """Means over robots: success rate, mean base collisions, mean time cost, fall and stall rates."""
     return {k: float(np.mean(v)) for k, v in metrics.items()}

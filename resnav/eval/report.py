@@ -5,7 +5,8 @@
 - ``results.json``: the configuration, every run's summary and per-robot metrics, the per-seed
   table (``envs``, the object ``resnav eval --json`` prints) and the p-values;
 - ``runs.csv`` (one row per run) and ``robots.csv`` (one row per robot and run);
-- ``table1.md``: Table I (Oracle, Ours, p-value, Planner per metric) and every setting's means;
+- ``table1.md``: Table I (Oracle, Ours, p-value, Planner per metric), every setting's means and
+  how the episodes ended (reached, fell, stalled, still moving);
 - ``ablation.png``, ``trajectories_<env>.png`` (first seed) and ``trajectories.npz`` (all paths).
 """
 
@@ -100,6 +101,39 @@ def table1_markdown(table: SeedTable, envs: Sequence[str], settings: Sequence[st
     return "\n".join(lines) + "\n"
 
 
+def outcome_shares(results: Sequence[RunResult]) -> dict[str, float]:
+    """How the robots of ``results`` ended, in % of all of them: reached, fell, stalled, still moving."""
+    m = {k: np.concatenate([r.metrics[k] for r in results]) for k in ("success", "fell", "stalled")}
+    fell = m["fell"] & ~m["success"]
+    moving = ~m["success"] & ~fell & ~m["stalled"]
+    return {
+        k: 100.0 * float(v.mean())
+        for k, v in (("reached", m["success"]), ("fell", fell), ("stalled", m["stalled"]), ("moving", moving))
+    }
+
+
+def outcomes_markdown(results: Sequence[RunResult], envs: Sequence[str], settings: Sequence[str]) -> str:
+    """How every episode ended, per environment and setting (robots of all seeds pooled), as Markdown."""
+    lines = [
+        "## Outcomes (% of robots, seeds pooled)",
+        "",
+        "Failures split into falls, stalls (upright, within 0.25 m of the final position for the last 5 s)"
+        " and robots still moving at the end.",
+        "",
+        "| Environment | Setting | Reached | Fell | Stalled | Still moving |",
+        "|---|---|---|---|---|---|",
+    ]
+    for env in envs:
+        for s in settings:
+            runs = [r for r in results if r.key.env.name == env and r.key.setting == s]
+            if runs:
+                o = outcome_shares(runs)
+                lines.append(
+                    f"| {env} | {s} | {o['reached']:.0f} | {o['fell']:.0f} | {o['stalled']:.0f} | {o['moving']:.0f} |"
+                )
+    return "\n".join(lines) + "\n"
+
+
 def json_summary(results: Sequence[RunResult]) -> dict:
     """``{"envs": {env: {setting: {"success": [rate per seed], "collisions": [...], "time": [...]}}}}``."""
     return {"envs": per_seed(results)}
@@ -121,18 +155,30 @@ def write_csv(out_dir: Path, results: Sequence[RunResult]) -> tuple[Path, Path]:
     runs_csv, robots_csv = out_dir / "runs.csv", out_dir / "robots.csv"
     with runs_csv.open("w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["setting", "seed", "env", "success_rate", "collisions_mean", "time_mean", "fall_rate", "source"])
+        w.writerow(
+            [
+                "setting",
+                "seed",
+                "env",
+                "success_rate",
+                "collisions_mean",
+                "time_mean",
+                "fall_rate",
+                "stall_rate",
+                "source",
+            ]
+        )
         for r in results:
             s, head = r.summary, [r.key.setting, r.key.seed, r.key.env.name]
-            w.writerow([*head, s["success"], s["collisions"], s["time"], s["fell"], r.source])
+            w.writerow([*head, s["success"], s["collisions"], s["time"], s["fell"], s["stalled"], r.source])
     with robots_csv.open("w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["setting", "seed", "env", "robot", "lane", "success", "collisions", "time", "fell"])
+        w.writerow(["setting", "seed", "env", "robot", "lane", "success", "collisions", "time", "fell", "stalled"])
         for r in results:
             m, head = r.metrics, [r.key.setting, r.key.seed, r.key.env.name]
-            rows = zip(r.lanes, m["success"], m["collisions"], m["time"], m["fell"], strict=True)
-            for n, (lane, ok, hits, t, fell) in enumerate(rows):
-                w.writerow([*head, n, int(lane), int(ok), int(hits), float(t), int(fell)])
+            rows = zip(r.lanes, m["success"], m["collisions"], m["time"], m["fell"], m["stalled"], strict=True)
+            for n, (lane, ok, hits, t, fell, stuck) in enumerate(rows):
+                w.writerow([*head, n, int(lane), int(ok), int(hits), float(t), int(fell), int(stuck)])
     return runs_csv, robots_csv
 
 
@@ -161,7 +207,7 @@ def write_report(
     written.append(path)
     written += write_csv(out_dir, results)
     path = out_dir / "table1.md"
-    path.write_text(table1_markdown(table, envs, settings))
+    path.write_text(table1_markdown(table, envs, settings) + "\n" + outcomes_markdown(results, envs, settings))
     written.append(path)
     path = out_dir / "trajectories.npz"
     np.savez_compressed(path, **{r.key.label.replace("/", "__"): r.traj.pos.astype(np.float32) for r in results})
