@@ -117,8 +117,8 @@ def outcomes_markdown(results: Sequence[RunResult], envs: Sequence[str], setting
     lines = [
         "## Outcomes (% of robots, seeds pooled)",
         "",
-        "Failures split into falls, stalls (upright, within 0.25 m of the final position for the last 5 s)"
-        " and robots still moving at the end.",
+        "Failures split into falls, stalls (upright, within `stall_distance` of the final position for the last"
+        " `stall_window_s`: 0.25 m and 5 s by default) and robots still moving at the end.",
         "",
         "| Environment | Setting | Reached | Fell | Stalled | Still moving |",
         "|---|---|---|---|---|---|",
