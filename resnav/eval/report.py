@@ -27,6 +27,19 @@ from resnav.eval.runner import RunResult
 from resnav.eval.settings import PLANNER, SETTINGS, TABLE_SETTINGS
 from resnav.eval.stats import METRICS, SeedTable, mean_std, ours_vs_oracle, per_seed
 
+RUN_COLUMNS = (
+    "setting",
+    "seed",
+    "env",
+    "success_rate",
+    "collisions_mean",
+    "time_mean",
+    "fall_rate",
+    "stall_rate",
+    "source",
+)
+ROBOT_COLUMNS = ("setting", "seed", "env", "robot", "lane", "success", "collisions", "time", "fell", "stalled")
+
 
 def new_results_dir(root: Path | str = "results", prefix: str = "") -> Path:
     """A new ``<root>/<prefix><timestamp>`` folder; never an existing one (a suffix is added if taken)."""
@@ -155,25 +168,13 @@ def write_csv(out_dir: Path, results: Sequence[RunResult]) -> tuple[Path, Path]:
     runs_csv, robots_csv = out_dir / "runs.csv", out_dir / "robots.csv"
     with runs_csv.open("w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(
-            [
-                "setting",
-                "seed",
-                "env",
-                "success_rate",
-                "collisions_mean",
-                "time_mean",
-                "fall_rate",
-                "stall_rate",
-                "source",
-            ]
-        )
+        w.writerow(RUN_COLUMNS)
         for r in results:
             s, head = r.summary, [r.key.setting, r.key.seed, r.key.env.name]
             w.writerow([*head, s["success"], s["collisions"], s["time"], s["fell"], s["stalled"], r.source])
     with robots_csv.open("w", newline="") as f:
         w = csv.writer(f)
-        w.writerow(["setting", "seed", "env", "robot", "lane", "success", "collisions", "time", "fell", "stalled"])
+        w.writerow(ROBOT_COLUMNS)
         for r in results:
             m, head = r.metrics, [r.key.setting, r.key.seed, r.key.env.name]
             rows = zip(r.lanes, m["success"], m["collisions"], m["time"], m["fell"], m["stalled"], strict=True)
