@@ -6,7 +6,16 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from resnav.eval.metrics import NEVER, Trajectories, first_arrival, robot_metrics, stalled, summarize
+from resnav.eval.metrics import (
+    NEVER,
+    MetricsConfig,
+    Trajectories,
+    first_arrival,
+    robot_metrics,
+    stalled,
+    stuck_in_pit,
+    summarize,
+)
 from resnav.eval.stats import mean_std, welch_p
 
 T, DT = 10, 0.1
@@ -19,6 +28,7 @@ def hand_made() -> Trajectories:
     1: never arrives, base contact in 3 steps;
     2: falls at step 2 before arriving at step 5; contacts at steps 1, 2 (counted) and 6 (after the fall);
     3: arrives at step 3 (0.4 s), falls later at step 6: a success;
+    robots 1 and 2 end with a foot 0.3 m down in a pit.
     """
     n = 4
     target = np.array([[5.0, 0.0]] * n)
@@ -33,7 +43,9 @@ def hand_made() -> Trajectories:
     fell = np.zeros((T, n), dtype=bool)
     fell[2:, 2] = True
     fell[6:, 3] = True
-    return Trajectories(pos, np.zeros((T + 1, n)), contact, fell, target, DT)
+    depth = np.zeros((T, n))
+    depth[-1, [1, 2]] = 0.3
+    return Trajectories(pos, np.zeros((T + 1, n)), contact, fell, target, DT, depth)
 
 
 def test_metrics_of_hand_made_trajectories() -> None:
@@ -43,6 +55,7 @@ def test_metrics_of_hand_made_trajectories() -> None:
     np.testing.assert_allclose(m["time"], [0.5, 30.0, 30.0, 0.4])
     np.testing.assert_array_equal(m["fell"], [False, False, True, True])
     np.testing.assert_array_equal(m["stalled"], [False, True, False, False])  # 1 stood 3 m short all along
+    np.testing.assert_array_equal(m["in_pit"], [False, True, False, False])  # 2 is in a pit too, but fell
     s = summarize(m)
     assert s["success"] == pytest.approx(0.5)
     assert s["collisions"] == pytest.approx(1.25)
@@ -56,15 +69,30 @@ def test_stalled_robot_stays_put_for_the_final_window_and_a_moving_one_does_not(
     t = np.arange(steps + 1) * dt
     x = np.stack([np.minimum(t, 4.0) * 0.5, t * 0.1, np.minimum(t, 6.0) * 0.5], axis=1)
     pos = np.stack([x, np.zeros_like(x)], axis=-1)
-    traj = Trajectories(
-        pos, np.zeros((steps + 1, n)), np.zeros((steps, n), bool), np.zeros((steps, n), bool), np.full((n, 2), 9.0), dt
-    )
+    flags, depth = np.zeros((steps, n), bool), np.zeros((steps, n))
+    traj = Trajectories(pos, np.zeros((steps + 1, n)), flags, flags, np.full((n, 2), 9.0), dt, depth)
     np.testing.assert_array_equal(stalled(traj, window_s=5.0, distance=0.25), [True, False, False])
     np.testing.assert_array_equal(stalled(traj, window_s=3.0, distance=0.25), [True, False, True])
     np.testing.assert_array_equal(stalled(traj, window_s=5.0, distance=0.6), [True, True, True])  # crept 0.5 m
     np.testing.assert_array_equal(stalled(traj, window_s=7.0, distance=0.25), [False, False, False])
-    fallen = Trajectories(pos, traj.yaw, traj.base_contact, np.ones((steps, n), bool), traj.target, dt)
+    fallen = Trajectories(pos, traj.yaw, traj.base_contact, np.ones((steps, n), bool), traj.target, dt, depth)
     assert not stalled(fallen).any(), "a fallen robot is counted as a fall, not as stalled"
+
+
+def test_stuck_in_pit_needs_a_stall_and_a_foot_below_the_ground_at_the_end() -> None:
+    """Four upright, failed robots: stalled with a foot 0.3 m down at the end, stalled with a foot
+    0.05 m down, stalled with the foot pulled out in the last step, and walking with a foot 0.3 m down."""
+    steps, n, dt = 100, 4, 0.1
+    x = np.zeros((steps + 1, n))
+    x[:, 3] = np.arange(steps + 1) * dt * 0.5
+    pos = np.stack([x, np.zeros_like(x)], axis=-1)
+    depth = np.full((steps, n), 0.3)
+    depth[:, 1] = 0.05
+    depth[-1, 2] = -0.01
+    flags = np.zeros((steps, n), bool)
+    traj = Trajectories(pos, np.zeros((steps + 1, n)), flags, flags, np.full((n, 2), 20.0), dt, depth)
+    np.testing.assert_array_equal(stuck_in_pit(traj, MetricsConfig()), [True, False, False, False])
+    np.testing.assert_array_equal(stuck_in_pit(traj, MetricsConfig(pit_foot_depth=0.04)), [True, True, False, False])
 
 
 def test_radius_is_strict_and_configurable() -> None:
@@ -77,7 +105,9 @@ def test_radius_is_strict_and_configurable() -> None:
 def test_trajectory_shapes_are_checked() -> None:
     t = hand_made()
     with pytest.raises(ValueError, match="pos must have shape"):
-        Trajectories(t.pos[1:], t.yaw, t.base_contact, t.fell, t.target, DT)
+        Trajectories(t.pos[1:], t.yaw, t.base_contact, t.fell, t.target, DT, t.foot_depth)
+    with pytest.raises(ValueError, match="foot_depth must have shape"):
+        Trajectories(t.pos, t.yaw, t.base_contact, t.fell, t.target, DT, t.foot_depth[1:])
 
 
 def test_mean_std_uses_the_sample_std() -> None:

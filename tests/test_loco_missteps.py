@@ -13,6 +13,7 @@ import torch
 from resnav.envs.loco_controller import SHIPPED_POLICY_DIR
 from resnav.envs.mdp.contacts import BASE_ID, LEG_COLLISION_IDS
 from resnav.eval.course_env import CourseEnv, EvalConfig, TestEnvSpec, course_env_cfg
+from resnav.eval.runner import deepest_foot
 from resnav.eval.settings import env_config
 from resnav.terrain import TestCourse
 from resnav.terrain.shapes import Box
@@ -30,8 +31,8 @@ def scene(kind: str, shape: Box, height: float) -> TestCourse:
 
 
 def walk_blind(course: TestCourse, command: tuple[float, float, float], seconds: float):
-    """Base positions [T + 1, N, 3], fallen [N], base/thigh/shank contact [N] and the lowest foot
-    height [N] under a constant command."""
+    """Base positions [T + 1, N, 3], fallen [N], base/thigh/shank contact [N] and the deepest any foot
+    went below the pit-filled ground [N] (the eval's ``deepest_foot``) under a constant command."""
     if not LOCO_POLICY.exists():
         pytest.fail(f"no shipped locomotion policy at {LOCO_POLICY}")
     cfg = EvalConfig(num_robots=len(course.starts), episode_s=seconds, loco_policy=str(LOCO_POLICY), nthread=2)
@@ -41,24 +42,25 @@ def walk_blind(course: TestCourse, command: tuple[float, float, float], seconds:
     action = torch.tensor(command).repeat(env.num_envs, 1)
     pos, fallen = [env.state.base_pos_w.clone()], torch.zeros(env.num_envs, dtype=torch.bool)
     touched = torch.zeros(env.num_envs, dtype=torch.bool)
-    lowest_foot = torch.full((env.num_envs,), float("inf"))
+    deepest = torch.full((env.num_envs,), -float("inf"))
     with torch.inference_mode():
         for _ in range(env.episode_steps):
             env.step(action)
             fallen |= env.terminated
             touched |= env.contact_peak[:, [BASE_ID, *LEG_COLLISION_IDS]].amax(dim=1) > 1.0
             pos.append(env.state.base_pos_w.clone())
-            lowest_foot = torch.minimum(lowest_foot, env.state.foot_pos_w[:, :, 2].amin(dim=1))
-    return torch.stack(pos).numpy(), fallen.numpy(), touched.numpy(), lowest_foot.numpy()
+            deepest = torch.maximum(deepest, deepest_foot(env))
+    return torch.stack(pos).numpy(), fallen.numpy(), touched.numpy(), deepest.numpy()
 
 
 def test_walks_into_an_unseen_wall_and_stays_up() -> None:
     """A 1 m wall 1.45 m ahead: the robot bumps into it at 0.8 m/s and keeps its feet for 3 s more."""
-    pos, fallen, touched, _ = walk_blind(scene("obstacle", Box(0.0, 0.0, 0.15, 2.0), 1.0), (0.8, 0.0, 0.0), 5.0)
+    pos, fallen, touched, deepest = walk_blind(scene("obstacle", Box(0.0, 0.0, 0.15, 2.0), 1.0), (0.8, 0.0, 0.0), 5.0)
     assert pos[:, :, 0].max() < 0.0, "walked through the wall"
     assert (pos[-1, :, 0] > -1.0).all(), "never reached the wall"
     assert touched.all(), "no body contact with the wall"
     assert fallen.sum() <= 1, f"fell at the wall: {fallen.tolist()}"
+    assert (deepest < 0.05).all(), f"a foot went below the flat ground: {deepest}"
 
 
 def trench() -> TestCourse:
@@ -67,8 +69,8 @@ def trench() -> TestCourse:
 
 
 def test_steps_into_an_unseen_trench_and_stays_up() -> None:
-    _, fallen, _, lowest_foot = walk_blind(trench(), (0.8, 0.0, 0.0), 5.0)
-    assert (lowest_foot < -0.1).all(), f"no foot dropped into the trench: lowest feet {lowest_foot}"
+    _, fallen, _, deepest = walk_blind(trench(), (0.8, 0.0, 0.0), 5.0)
+    assert (deepest > 0.1).all(), f"no foot dropped into the trench: deepest feet {deepest}"
     assert not fallen.any(), f"fell into the trench: {fallen.tolist()}"
 
 

@@ -12,6 +12,8 @@
 Beyond the paper, each failure is split by how it ended: **fell**, or **stalled** (upright, but
 within ``stall_distance`` of its final position for the last ``stall_window_s``: stuck at a pit's
 edge or against an obstacle, or standing still), or neither (still moving when the time ran out).
+A stalled robot is **stuck in a pit** if a foot ends the episode more than ``pit_foot_depth``
+below the ground with the pits filled: the locomotion policy did not pull it out.
 
 Arrays are numpy; a step index ``t`` in [0, T) is the navigation step that ends at time
 ``(t + 1) * dt``.
@@ -32,6 +34,7 @@ class MetricsConfig:
     failure_time: float = 30.0  # [s] time cost of a failed episode (paper: any value >= 18 s)
     stall_window_s: float = 5.0  # [s] final stretch of the episode a stalled robot stays put in
     stall_distance: float = 0.25  # [m] planar radius around its final position a stalled robot stays in
+    pit_foot_depth: float = 0.1  # [m] a foot this far below the pit-filled ground at the end is stuck in a pit
 
 
 @dataclass
@@ -39,7 +42,9 @@ class Trajectories:
     """One episode of N robots over T navigation steps.
 
     ``pos`` [T + 1, N, 2] planar base positions (row 0: the start), ``yaw`` [T + 1, N],
-    ``base_contact`` [T, N] and ``fell`` [T, N] booleans per step, ``target`` [N, 2], ``dt`` [s].
+    ``base_contact`` [T, N] and ``fell`` [T, N] booleans per step, ``target`` [N, 2], ``dt`` [s],
+    ``foot_depth`` [T, N]: the lowest foot's depth below the ground with pits filled [m] (about 0
+    when standing, positive in a pit).
     """
 
     pos: np.ndarray
@@ -48,6 +53,7 @@ class Trajectories:
     fell: np.ndarray
     target: np.ndarray
     dt: float
+    foot_depth: np.ndarray
 
     def __post_init__(self) -> None:
         steps, n = self.base_contact.shape
@@ -56,6 +62,7 @@ class Trajectories:
             "yaw": (steps + 1, n),
             "fell": (steps, n),
             "target": (n, 2),
+            "foot_depth": (steps, n),
         }
         for name, shape in expected.items():
             if getattr(self, name).shape != shape:
@@ -116,8 +123,15 @@ def stalled(traj: Trajectories, radius: float = 0.5, window_s: float = 5.0, dist
     return (extent < distance) & ~success(traj, radius) & (first_fall(traj) == NEVER)
 
 
+def stuck_in_pit(traj: Trajectories, cfg: MetricsConfig) -> np.ndarray:
+    """Bool [N]: stalled (per ``cfg``) with a foot more than ``cfg.pit_foot_depth`` down in a pit at the end."""
+    stuck = stalled(traj, cfg.radius, cfg.stall_window_s, cfg.stall_distance)
+    return stuck & (traj.foot_depth[-1] > cfg.pit_foot_depth)
+
+
 def robot_metrics(traj: Trajectories, cfg: MetricsConfig | None = None) -> dict[str, np.ndarray]:
-    """Per-robot ``success``, ``collisions``, ``time``, ``fell`` (any fall in the episode) and ``stalled``."""
+    """Per-robot ``success``, ``collisions``, ``time``, ``fell`` (any fall in the episode), ``stalled``
+    and ``in_pit`` (stalled with a foot stuck in a pit)."""
     cfg = cfg or MetricsConfig()
     return {
         "success": success(traj, cfg.radius),
@@ -125,9 +139,10 @@ def robot_metrics(traj: Trajectories, cfg: MetricsConfig | None = None) -> dict[
         "time": time_cost(traj, cfg.radius, cfg.failure_time),
         "fell": first_fall(traj) != NEVER,
         "stalled": stalled(traj, cfg.radius, cfg.stall_window_s, cfg.stall_distance),
+        "in_pit": stuck_in_pit(traj, cfg),
     }
 
 
 def summarize(metrics: dict[str, np.ndarray]) -> dict[str, float]:
-    """Means over robots: success rate, mean base collisions, mean time cost, fall and stall rates."""
+    """Means over robots: success rate, mean base collisions, mean time cost, fall, stall and in-pit rates."""
     return {k: float(np.mean(v)) for k, v in metrics.items()}

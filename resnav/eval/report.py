@@ -6,7 +6,7 @@
   table (``envs``, the object ``resnav eval --json`` prints) and the p-values;
 - ``runs.csv`` (one row per run) and ``robots.csv`` (one row per robot and run);
 - ``table1.md``: Table I (Oracle, Ours, p-value, Planner per metric), every setting's means and
-  how the episodes ended (reached, fell, stalled, still moving);
+  how the episodes ended (reached, fell, stalled with a foot in a pit, stalled elsewhere, still moving);
 - ``ablation.png``, ``trajectories_<env>.png`` (first seed) and ``trajectories.npz`` (all paths).
 """
 
@@ -36,9 +36,11 @@ RUN_COLUMNS = (
     "time_mean",
     "fall_rate",
     "stall_rate",
+    "in_pit_rate",
     "source",
 )
-ROBOT_COLUMNS = ("setting", "seed", "env", "robot", "lane", "success", "collisions", "time", "fell", "stalled")
+ROBOT_METRICS = ("success", "collisions", "time", "fell", "stalled", "in_pit")  # the order of both CSVs
+ROBOT_COLUMNS = ("setting", "seed", "env", "robot", "lane", *ROBOT_METRICS)
 
 
 def new_results_dir(root: Path | str = "results", prefix: str = "") -> Path:
@@ -115,14 +117,19 @@ def table1_markdown(table: SeedTable, envs: Sequence[str], settings: Sequence[st
 
 
 def outcome_shares(results: Sequence[RunResult]) -> dict[str, float]:
-    """How the robots of ``results`` ended, in % of all of them: reached, fell, stalled, still moving."""
-    m = {k: np.concatenate([r.metrics[k] for r in results]) for k in ("success", "fell", "stalled")}
+    """How the robots of ``results`` ended, in % of all of them: reached, fell, stalled with a foot in a pit
+    (``in_pit``), stalled elsewhere (``stalled``), still moving."""
+    m = {k: np.concatenate([r.metrics[k] for r in results]) for k in ("success", "fell", "stalled", "in_pit")}
     fell = m["fell"] & ~m["success"]
     moving = ~m["success"] & ~fell & ~m["stalled"]
-    return {
-        k: 100.0 * float(v.mean())
-        for k, v in (("reached", m["success"]), ("fell", fell), ("stalled", m["stalled"]), ("moving", moving))
+    shares = {
+        "reached": m["success"],
+        "fell": fell,
+        "in_pit": m["in_pit"],
+        "stalled": m["stalled"] & ~m["in_pit"],
+        "moving": moving,
     }
+    return {k: 100.0 * float(v.mean()) for k, v in shares.items()}
 
 
 def outcomes_markdown(results: Sequence[RunResult], envs: Sequence[str], settings: Sequence[str]) -> str:
@@ -131,19 +138,19 @@ def outcomes_markdown(results: Sequence[RunResult], envs: Sequence[str], setting
         "## Outcomes (% of robots, seeds pooled)",
         "",
         "Failures split into falls, stalls (upright, within `stall_distance` of the final position for the last"
-        " `stall_window_s`: 0.25 m and 5 s by default) and robots still moving at the end.",
+        " `stall_window_s`: 0.25 m and 5 s by default) with a foot stuck in a pit (more than `pit_foot_depth`,"
+        " 0.1 m, below the pit-filled ground at the end) or elsewhere, and robots still moving at the end.",
         "",
-        "| Environment | Setting | Reached | Fell | Stalled | Still moving |",
-        "|---|---|---|---|---|---|",
+        "| Environment | Setting | Reached | Fell | Stalled, foot in a pit | Stalled elsewhere | Still moving |",
+        "|---|---|---|---|---|---|---|",
     ]
     for env in envs:
         for s in settings:
             runs = [r for r in results if r.key.env.name == env and r.key.setting == s]
             if runs:
                 o = outcome_shares(runs)
-                lines.append(
-                    f"| {env} | {s} | {o['reached']:.0f} | {o['fell']:.0f} | {o['stalled']:.0f} | {o['moving']:.0f} |"
-                )
+                cells = " | ".join(f"{o[k]:.0f}" for k in ("reached", "fell", "in_pit", "stalled", "moving"))
+                lines.append(f"| {env} | {s} | {cells} |")
     return "\n".join(lines) + "\n"
 
 
@@ -171,15 +178,15 @@ def write_csv(out_dir: Path, results: Sequence[RunResult]) -> tuple[Path, Path]:
         w.writerow(RUN_COLUMNS)
         for r in results:
             s, head = r.summary, [r.key.setting, r.key.seed, r.key.env.name]
-            w.writerow([*head, s["success"], s["collisions"], s["time"], s["fell"], s["stalled"], r.source])
+            w.writerow([*head, *(s[k] for k in ROBOT_METRICS), r.source])
     with robots_csv.open("w", newline="") as f:
         w = csv.writer(f)
         w.writerow(ROBOT_COLUMNS)
         for r in results:
             m, head = r.metrics, [r.key.setting, r.key.seed, r.key.env.name]
-            rows = zip(r.lanes, m["success"], m["collisions"], m["time"], m["fell"], m["stalled"], strict=True)
-            for n, (lane, ok, hits, t, fell, stuck) in enumerate(rows):
-                w.writerow([*head, n, int(lane), int(ok), int(hits), float(t), int(fell), int(stuck)])
+            for n, lane in enumerate(r.lanes):
+                values = [float(m[k][n]) if k == "time" else int(m[k][n]) for k in ROBOT_METRICS]
+                w.writerow([*head, n, int(lane), *values])
     return runs_csv, robots_csv
 
 

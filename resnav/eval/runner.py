@@ -57,6 +57,13 @@ class RunResult:
         return summarize(self.metrics)
 
 
+def deepest_foot(env: CourseEnv) -> torch.Tensor:
+    """[N] depth of each robot's lowest foot below the ground with pits filled [m] (positive in a pit)."""
+    feet = env.state.foot_pos_w
+    ground = env.scan.heights.sample(feet[..., :2], env.no_features, "nearest")
+    return (ground - feet[..., 2]).amax(dim=1)
+
+
 @torch.inference_mode()
 def run_episode(
     env: CourseEnv, navigator: Navigator, planner_map: bool, on_step: Callable[[int], None] | None = None
@@ -65,7 +72,7 @@ def run_episode(
     n, steps = env.num_envs, env.episode_steps
     navigator.reset(torch.arange(n, device=env.device))
     pos, yaw = [env.state.base_pos_w[:, :2].clone()], [env.base_yaw.clone()]
-    contact, fell = [], []
+    contact, fell, depth = [], [], []
     if on_step:
         on_step(0)
     for t in range(steps):
@@ -74,6 +81,7 @@ def run_episode(
         yaw.append(env.base_yaw.clone())
         contact.append(env.contact_peak[:, BASE_ID] > BASE_CONTACT_FORCE)
         fell.append(env.terminated.clone())
+        depth.append(deepest_foot(env))
         if on_step:
             on_step(t + 1)
     return Trajectories(
@@ -83,6 +91,7 @@ def run_episode(
         fell=torch.stack(fell).cpu().numpy(),
         target=env.target_pos_w[:, :2].cpu().numpy().astype(np.float64),
         dt=env.step_dt,
+        foot_depth=torch.stack(depth).cpu().numpy().astype(np.float64),
     )
 
 
