@@ -271,6 +271,10 @@ class NavigationEnv(VecEnv):
     def velocity_limit(self) -> torch.Tensor:
         return self.goal.velocity_limit
 
+    def base_ground(self, xy: torch.Tensor) -> torch.Tensor:
+        """Height [N, M] of the base terrain (pits filled, obstacles removed) under world points ``xy`` [N, M, 2]."""
+        return self.scan.heights.sample(xy, self.no_features, "nearest")
+
     @property
     def time_left(self) -> torch.Tensor:
         """T - t [s] per env (0 on the episode's last step)."""

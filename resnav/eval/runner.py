@@ -60,8 +60,7 @@ class RunResult:
 def deepest_foot(env: CourseEnv) -> torch.Tensor:
     """[N] depth of each robot's lowest foot below the ground with pits filled [m] (positive in a pit)."""
     feet = env.state.foot_pos_w
-    ground = env.scan.heights.sample(feet[..., :2], env.no_features, "nearest")
-    return (ground - feet[..., 2]).amax(dim=1)
+    return (env.base_ground(feet[..., :2]) - feet[..., 2]).amax(dim=1)
 
 
 @torch.inference_mode()

@@ -11,7 +11,7 @@ import torch
 
 def base_below_ground(env, min_height: float = 0.25) -> torch.Tensor:
     """The base is less than ``min_height`` above the ground with pits filled (it fell into a pit)."""
-    ground = env.scan.heights.sample(env.state.base_pos_w[:, None, :2], env.no_features, "nearest")[:, 0]
+    ground = env.base_ground(env.state.base_pos_w[:, None, :2])[:, 0]
     return env.state.base_pos_w[:, 2] - ground < min_height
 
 
