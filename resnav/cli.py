@@ -70,6 +70,24 @@ def _eval_nav(args: argparse.Namespace) -> int:
     )
 
 
+def _eval_select(args: argparse.Namespace) -> int:
+    from resnav.eval.select import main as select_main
+
+    return select_main(
+        args.run_dir,
+        args.setting,
+        args.seed,
+        args.envs,
+        args.robots,
+        args.course_seed,
+        args.first,
+        args.every,
+        args.out,
+        args.loco_policy,
+        args.episode_s,
+    )
+
+
 def _demo(args: argparse.Namespace) -> int:
     from resnav.eval.demo import main as demo_main
 
@@ -182,6 +200,21 @@ def build_parser() -> argparse.ArgumentParser:
     eval_loco.add_argument("--level", type=int, default=5, help="terrain difficulty row (0-9)")
     eval_loco.add_argument("--json", action="store_true", help="print one JSON object")
     eval_loco.set_defaults(func=_eval_loco)
+    select = evaluate.add_parser(
+        "select", help="evaluate a run's checkpoints on held-out validation courses and pick the best"
+    )
+    select.add_argument("--run-dir", type=Path, required=True, help="training run with model_<it>.pt files")
+    select.add_argument("--setting", default="ours", help="the run's nav setting")
+    select.add_argument("--seed", type=int, default=0, help="the run's training seed (draws visibility and noise)")
+    select.add_argument("--envs", default="Obstacles-50,Pits-50", help="validation environments")
+    select.add_argument("--robots", type=int, default=50, help="robots per run")
+    select.add_argument("--course-seed", type=int, default=1, help="course layout seed (0, the test courses, refused)")
+    select.add_argument("--first", type=int, default=0, help="skip checkpoints before this iteration")
+    select.add_argument("--every", type=int, default=1, help="evaluate every k-th saved checkpoint")
+    select.add_argument("--out", type=Path, default=None, help="output folder (default: results/select_<timestamp>)")
+    select.add_argument("--episode-s", type=float, default=18.0, help="episode length [s]")
+    select.add_argument("--loco-policy", default=None, help="TorchScript locomotion policy (default: shipped)")
+    select.set_defaults(func=_eval_select)
 
     play = groups.add_parser("play", help="render a policy to video").add_subparsers(dest="command", required=True)
     play_loco = play.add_parser("loco", help="the locomotion policy walking on rough terrain")

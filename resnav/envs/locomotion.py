@@ -25,6 +25,7 @@ from resnav.envs.mdp import rewards as rew
 from resnav.envs.mdp import terminations as term
 from resnav.envs.mdp.commands import VelocityCommand, VelocityCommandCfg
 from resnav.envs.mdp.curriculum import TerrainCurriculum
+from resnav.envs.mdp.pit_starts import PitEdgeStarts, PitStartCfg
 from resnav.robot import DEFAULT_JOINT_POS, JOINT_NAMES, STAND_BASE_HEIGHT, RobotConfig
 from resnav.sim import MujocoCpuBackend, PhysicsConfig, build_world
 from resnav.sim.randomization import model_variants
@@ -104,6 +105,7 @@ class LocomotionEnvCfg:
     push_velocity: float = 1.0
     reset_joint_scale: tuple[float, float] = (0.5, 1.5)
     reset_base_velocity: float = 0.5
+    pit_starts: PitStartCfg = field(default_factory=PitStartCfg)  # recovery-state initialisation (off: share 0)
     nthread: int | None = None
 
 
@@ -146,6 +148,10 @@ class LocomotionEnv(VecEnv):
         )
         if cfg.fixed_level is not None:
             self.curriculum.levels[:] = cfg.fixed_level
+        self.pit_starts = None
+        if cfg.pit_starts.share > 0:
+            self.pit_starts = PitEdgeStarts(self.training_terrain, cfg.pit_starts, cfg.seed, self.device)
+        self.started_on_rim = torch.zeros(self.num_envs, dtype=torch.bool, device=self.device)
 
         # Buffers read by the MDP terms.
         self.default_joint_pos = torch.tensor(DEFAULT_JOINT_POS, dtype=torch.float32, device=self.device)
@@ -217,6 +223,9 @@ class LocomotionEnv(VecEnv):
         log = self.rewards.reset(env_ids, self.episode_length_buf[env_ids].float() * self.step_dt)
         log["Curriculum/terrain_level"] = float(self.curriculum.levels.float().mean())
         log["Episode_Termination/failure"] = float(self.terminated[env_ids].float().mean())
+        rim = self.started_on_rim[env_ids]
+        if rim.any():
+            log["Episode_Termination/failure_after_rim_start"] = float(self.terminated[env_ids][rim].float().mean())
         return log
 
     def _reset_envs(self, env_ids: torch.Tensor) -> None:
@@ -224,6 +233,10 @@ class LocomotionEnv(VecEnv):
         levels, types = self.curriculum.levels[env_ids], self.curriculum.types[env_ids]
         choice = torch.randint(0, self.spawn_points.shape[2], (n,), generator=self.gen, device=self.device)
         spawn = self.spawn_points[levels, types, choice]
+        on_rim = torch.zeros(n, dtype=torch.bool, device=self.device)
+        if self.pit_starts is not None:
+            on_rim, rim, pit = self.pit_starts.draw(levels, types, self.gen)
+            spawn = torch.where(on_rim[:, None], rim, spawn)
         pos = spawn.clone()
         pos[:, 2] += STAND_BASE_HEIGHT + 0.05
         yaw = (2 * torch.rand(n, generator=self.gen, device=self.device) - 1) * math.pi
@@ -238,6 +251,9 @@ class LocomotionEnv(VecEnv):
         self.sim.assign_model_variant(env_ids, variant)
         self.state = self.sim.state
         self.visibility.resample(env_ids, self.cfg.visibility)
+        if on_rim.any():
+            self.visibility.visible[env_ids[on_rim], pit[on_rim]] = False  # the pit it stands at is unseen
+        self.started_on_rim[env_ids] = on_rim
         self.command.resample(env_ids)
         self.spawn_xy[env_ids] = spawn[:, :2]
         self.commanded_distance[env_ids] = 0.0

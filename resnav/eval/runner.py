@@ -101,14 +101,17 @@ def run_one(
     allow_untrained: bool = False,
     metrics_cfg: MetricsConfig | None = None,
     on_step: StepHook | None = None,
+    checkpoint: Path | None = None,
 ) -> RunResult:
-    """One setting on one test environment with one seed."""
+    """One setting on one test environment with one seed (``checkpoint``: this one, not the latest)."""
     start = time.perf_counter()
     course = load_course(key.env.kind, cfg.lanes, cfg.course_seed)
     with torch.random.fork_rng():
         torch.manual_seed(key.seed)
         env = CourseEnv(course, course_env_cfg(env_config(key.setting), key.env, key.seed, cfg))
-        navigator, source = load_navigator(key.setting, key.seed, env.get_observations(), checkpoints, allow_untrained)
+        navigator, source = load_navigator(
+            key.setting, key.seed, env.get_observations(), checkpoints, allow_untrained, checkpoint
+        )
         torch.manual_seed(key.seed)
         hook = (lambda t: on_step(key, env, t)) if on_step else None
         traj = run_episode(env, navigator, planner_map=key.setting == PLANNER, on_step=hook)

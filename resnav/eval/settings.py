@@ -84,21 +84,28 @@ def untrained_policy(setting: str, obs: TensorDict, seed: int) -> PolicyNavigato
 
 
 def load_navigator(
-    setting: str, seed: int, obs: TensorDict, root: Path | None = None, allow_untrained: bool = False
+    setting: str,
+    seed: int,
+    obs: TensorDict,
+    root: Path | None = None,
+    allow_untrained: bool = False,
+    checkpoint: Path | None = None,
 ) -> tuple[Navigator, str]:
     """The navigator of ``setting`` for training seed ``seed``, and where it came from.
 
     ``obs`` are the env's observations (they size the actor). ``allow_untrained`` replaces a missing
-    checkpoint by an untrained actor instead of raising ``MissingCheckpointError``.
+    checkpoint by an untrained actor instead of raising ``MissingCheckpointError``. ``checkpoint``
+    (a ``model_<it>.pt``) replaces the latest one of ``root/<setting>/seed_<seed>/``.
     """
     if setting == PLANNER:
         return RmpPlanner(), "RmpPlanner()"
-    try:
-        checkpoint = find_checkpoint(setting, seed, root)
-    except MissingCheckpointError:
-        if not allow_untrained:
-            raise
-        return untrained_policy(setting, obs, seed), "untrained"
+    if checkpoint is None:
+        try:
+            checkpoint = find_checkpoint(setting, seed, root)
+        except MissingCheckpointError:
+            if not allow_untrained:
+                raise
+            return untrained_policy(setting, obs, seed), "untrained"
     return PolicyNavigator.from_checkpoint(checkpoint, train_config(setting, checkpoint), obs), str(checkpoint)
 
 

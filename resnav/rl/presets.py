@@ -7,6 +7,7 @@ from dataclasses import replace
 
 from resnav.envs.locomotion import LocomotionEnvCfg
 from resnav.envs.mdp.commands import VelocityCommandCfg
+from resnav.envs.mdp.pit_starts import PitStartCfg
 from resnav.envs.navigation import NavigationEnvCfg, navigation_observations
 from resnav.sim import PhysicsConfig
 from resnav.terrain import TerrainConfig
@@ -69,6 +70,13 @@ def loco_rough() -> tuple[LocomotionEnvCfg, dict]:
         num_envs=1024, physics=PhysicsConfig(noslip_iterations=0), commands=VelocityCommandCfg(heading_share=0.5)
     )
     return env, ppo_mlp_cfg([512, 256, 128], steps=24, iterations=1500, save_interval=20)
+
+
+def loco_recovery() -> tuple[LocomotionEnvCfg, dict]:
+    """``rough`` with recovery-state initialisation: 40 % of the resets on a pit tile start on the rim
+    of a pit the robot cannot see, so climbing a leg back out is practised (fine-tune of ``rough``)."""
+    env, train = loco_rough()
+    return replace(env, pit_starts=PitStartCfg(share=0.4)), train
 
 
 def loco_tiny() -> tuple[LocomotionEnvCfg, dict]:
@@ -177,7 +185,7 @@ def nav_tiny() -> tuple[NavigationEnvCfg, dict]:
 
 
 PRESETS: dict[str, dict[str, Callable[[], tuple[object, dict]]]] = {
-    "loco": {"rough": loco_rough, "tiny": loco_tiny},
+    "loco": {"rough": loco_rough, "recovery": loco_recovery, "tiny": loco_tiny},
     "nav": {
         "ours": nav_ours,
         "oracle": nav_oracle,

@@ -42,7 +42,12 @@ class ResnavRunner(OnPolicyRunner):
         return infos
 
 
+def checkpoints_in(run_dir: Path) -> list[tuple[int, Path]]:
+    """Every ``model_<it>.pt`` in ``run_dir`` as (iteration, path), by iteration."""
+    return sorted((int(m.group(1)), p) for p in Path(run_dir).glob("model_*.pt") if (m := _CHECKPOINT.search(p.name)))
+
+
 def latest_checkpoint(run_dir: Path) -> Path | None:
     """The ``model_<it>.pt`` with the highest iteration in ``run_dir``, if any."""
-    found = [(int(m.group(1)), p) for p in Path(run_dir).glob("model_*.pt") if (m := _CHECKPOINT.search(p.name))]
-    return max(found)[1] if found else None
+    found = checkpoints_in(run_dir)
+    return found[-1][1] if found else None

@@ -1,0 +1,80 @@
+"""Recovery-state initialisation: episodes that start with the robot on the edge of an unseen pit.
+
+A blind misstep into a pit is rare in plain rollouts, so the policy hardly ever practises getting a
+leg back out. ``PitEdgeStarts`` precomputes, per terrain tile, base positions whose centre lies
+within ``inner`` inside to ``outer`` outside a pit's rim; a robot dropped there with a random yaw
+has one or two legs over the hole, and they fall in as it lands. The pit is made invisible to that
+robot, so the scan shows flat ground where its feet are not.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from resnav.terrain.generator import TrainingTerrain
+
+
+@dataclass(frozen=True)
+class PitStartCfg:
+    share: float = 0.0  # share of the resets on a tile with pits that start on a pit's rim
+    inner: float = 0.15  # [m] the base centre may lie this far inside the rim
+    outer: float = 0.25  # [m] ... or this far outside
+    per_tile: int = 64  # candidate positions per tile
+
+
+class PitEdgeStarts:
+    """Per-tile candidate starts on pit rims: ``points`` [rows, cols, K, 3] (ground height in z),
+    ``pit_ids`` [rows, cols, K] (the pit's feature id) and ``available`` [rows, cols]."""
+
+    def __init__(self, training: TrainingTerrain, cfg: PitStartCfg, seed: int, device: torch.device) -> None:
+        if not 0.0 <= cfg.share <= 1.0:
+            raise ValueError(f"PitStartCfg.share must be in [0, 1], got {cfg.share}")
+        self.cfg = cfg
+        tc, terrain = training.config, training.terrain
+        rows, cols, k = tc.num_rows, tc.num_cols, cfg.per_tile
+        points = np.zeros((rows, cols, k, 3), dtype=np.float32)
+        ids = np.zeros((rows, cols, k), dtype=np.int64)
+        available = np.zeros((rows, cols), dtype=bool)
+        rng = np.random.default_rng([seed, 7_000_003])
+        pits_by_tile: dict[int, list[int]] = {}
+        for fid, feature in enumerate(terrain.features, start=1):
+            if feature.kind == "pit":
+                pits_by_tile.setdefault(feature.group, []).append(fid)
+        base = terrain.base
+        for group, fids in pits_by_tile.items():
+            row, col = divmod(group, cols)
+            chosen = rng.choice(fids, size=k)
+            for slot, fid in enumerate(chosen):
+                points[row, col, slot, :2] = self._rim_point(rng, terrain.features[fid - 1].shape)
+            i = np.clip(np.rint((points[row, col, :, 0] - base.origin[0]) / base.resolution), 0, base.shape[0] - 1)
+            j = np.clip(np.rint((points[row, col, :, 1] - base.origin[1]) / base.resolution), 0, base.shape[1] - 1)
+            points[row, col, :, 2] = base.heights[i.astype(int), j.astype(int)]
+            ids[row, col] = chosen
+            available[row, col] = True
+        self.points = torch.as_tensor(points, device=device)
+        self.pit_ids = torch.as_tensor(ids, device=device)
+        self.available = torch.as_tensor(available, device=device)
+
+    def _rim_point(self, rng: np.random.Generator, shape) -> np.ndarray:
+        """A point whose signed distance to ``shape`` lies in [-inner, outer] (rejection sampling)."""
+        reach = shape.radius + self.cfg.outer
+        for _ in range(1000):
+            angle, rho = rng.uniform(-np.pi, np.pi), reach * np.sqrt(rng.uniform())
+            x, y = shape.cx + rho * np.cos(angle), shape.cy + rho * np.sin(angle)
+            if -self.cfg.inner <= float(shape.sdf(np.array(x), np.array(y))) <= self.cfg.outer:
+                return np.array([x, y])
+        raise RuntimeError(f"no rim point found around {shape}")
+
+    def draw(
+        self, levels: torch.Tensor, types: torch.Tensor, generator: torch.Generator
+    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """For envs on tiles (``levels``, ``types``) [n]: which start on a rim [n] (bool), where [n, 3]
+        and on which pit [n] (undefined where not chosen)."""
+        n = len(levels)
+        dev = levels.device
+        chosen = self.available[levels, types] & (torch.rand(n, generator=generator, device=dev) < self.cfg.share)
+        slot = torch.randint(0, self.points.shape[2], (n,), generator=generator, device=dev)
+        return chosen, self.points[levels, types, slot], self.pit_ids[levels, types, slot]
