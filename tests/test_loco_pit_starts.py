@@ -47,7 +47,7 @@ def test_rim_points_lie_on_the_rim_of_their_pit(env):
             feature = features[fid - 1]
             assert feature.kind == "pit" and feature.group == row * env.training_terrain.config.num_cols + col
             assert -cfg.inner - 1e-6 <= float(feature.shape.sdf(np.array(x), np.array(y))) <= cfg.outer + 1e-6
-    for fid, feature in enumerate(features, start=1):  # tiles without pits have no rim starts
+    for fid, feature in enumerate(features, start=1):  # only pits are rim-start targets
         assert feature.kind == "pit" or not (starts.pit_ids == fid).any()
 
 
@@ -60,27 +60,17 @@ def test_rim_start_hides_its_pit_and_drops_a_foot_into_it(env):
         x, y = env.spawn_xy[env_id].numpy()
         nearest = min(pits, key=lambda fid: float(features[fid - 1].shape.sdf(np.array(x), np.array(y))))
         assert not env.visibility.visible[env_id, nearest], "the pit the robot starts at must be invisible"
+    nothing_visible = torch.zeros_like(env.visibility.visible)  # the grid with pits filled
+    nothing_visible[:, 0] = True  # slot 0: "no feature"
     deepest = torch.zeros(env.num_envs)
     with torch.inference_mode():
         for _ in range(25):  # 0.5 s of standing (zero action: the default pose)
             env.step(torch.zeros(env.num_envs, env.num_actions))
             feet = env.state.foot_pos_w
-            ground = torch.as_tensor(
-                [
-                    [env.training_terrain.terrain.base.heights[_cell(env, p)] for p in robot]
-                    for robot in feet[..., :2].numpy()
-                ]
-            )
+            ground = env.scan.heights.sample(feet[..., :2], nothing_visible, "nearest")
             deepest = torch.maximum(deepest, (ground - feet[..., 2]).amax(dim=1))
     assert (deepest[on_pits] > 0.1).float().mean() >= 0.5, f"feet did not drop into the pits: {deepest[on_pits]}"
     assert (deepest[~on_pits] < 0.1).all(), f"a foot went below the ground away from pits: {deepest[~on_pits]}"
-
-
-def _cell(env: LocomotionEnv, xy: np.ndarray) -> tuple[int, int]:
-    grid = env.training_terrain.terrain.base
-    i = int(np.clip(round((xy[0] - grid.origin[0]) / grid.resolution), 0, grid.shape[0] - 1))
-    j = int(np.clip(round((xy[1] - grid.origin[1]) / grid.resolution), 0, grid.shape[1] - 1))
-    return i, j
 
 
 def test_share_must_be_a_probability(env):

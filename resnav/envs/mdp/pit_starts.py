@@ -4,7 +4,7 @@ A blind misstep into a pit is rare in plain rollouts, so the policy hardly ever 
 leg back out. ``PitEdgeStarts`` precomputes, per terrain tile, base positions whose centre lies
 within ``inner`` inside to ``outer`` outside a pit's rim; a robot dropped there with a random yaw
 has one or two legs over the hole, and they fall in as it lands. The pit is made invisible to that
-robot, so the scan shows flat ground where its feet are not.
+robot, so its foot scan shows flat ground over the hole.
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ import numpy as np
 import torch
 
 from resnav.terrain.generator import TrainingTerrain
+from resnav.terrain.shapes import Shape
 
 
 @dataclass(frozen=True)
@@ -58,7 +59,7 @@ class PitEdgeStarts:
         self.pit_ids = torch.as_tensor(ids, device=device)
         self.available = torch.as_tensor(available, device=device)
 
-    def _rim_point(self, rng: np.random.Generator, shape) -> np.ndarray:
+    def _rim_point(self, rng: np.random.Generator, shape: Shape) -> np.ndarray:
         """A point whose signed distance to ``shape`` lies in [-inner, outer] (rejection sampling)."""
         reach = shape.radius + self.cfg.outer
         for _ in range(1000):
