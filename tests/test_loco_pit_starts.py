@@ -3,14 +3,19 @@
 from __future__ import annotations
 
 from dataclasses import replace
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 import torch
 
 from resnav.envs.locomotion import LocomotionEnv
+from resnav.envs.mdp import rewards as rew
+from resnav.envs.mdp import terminations as term
+from resnav.envs.mdp.contacts import BASE_ID
 from resnav.envs.mdp.pit_starts import PitEdgeStarts, PitStartCfg
 from resnav.rl.presets import get_preset
+from resnav.robot import CONTACT_BODIES
 from resnav.terrain.config import Ramp
 
 LEVEL = 2  # the top row of the small terrain: pits on every pit tile
@@ -76,3 +81,23 @@ def test_rim_start_hides_its_pit_and_drops_a_foot_into_it(env):
 def test_share_must_be_a_probability(env):
     with pytest.raises(ValueError, match="share"):
         PitEdgeStarts(env.training_terrain, PitStartCfg(share=1.5), seed=0, device=torch.device("cpu"))
+
+
+def test_rim_starts_end_as_navigation_falls_and_pay_for_base_contact() -> None:
+    """In the recovery preset a rim start survives touching the rim but not sinking into the pit."""
+    force = torch.zeros(3, len(CONTACT_BODIES), 3)
+    force[:, BASE_ID, 2] = 50.0  # every base touches something
+    stub = SimpleNamespace(
+        state=SimpleNamespace(contact_force_w=force, base_pos_w=torch.tensor([[0, 0, 0.5], [0, 0, 0.2], [0, 0, 0.5]])),
+        started_on_rim=torch.tensor([False, True, True]),
+        base_ground=lambda xy: torch.zeros(xy.shape[:2]),
+    )
+    cfg, _ = get_preset("loco", "recovery")
+    reasons = {
+        k: cfg.terminations[k].func(stub, **cfg.terminations[k].params) for k in ("base_contact", "base_below_ground")
+    }
+    assert reasons["base_contact"].tolist() == [True, False, False]
+    assert reasons["base_below_ground"].tolist() == [False, True, False]
+    assert term.base_contact(stub).all(), "without the exemption any base contact ends the episode"
+    assert rew.base_contact(stub).tolist() == [1.0, 1.0, 1.0] and cfg.rewards["base_contact"].weight < 0
+    assert "base_below_ground" not in get_preset("loco", "rough")[0].terminations  # the shipped preset is unchanged

@@ -19,7 +19,7 @@ import torch
 from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
-from resnav.envs.managers import ObservationGroup, ObsTerm, RewardManager, RewTerm
+from resnav.envs.managers import DoneTerm, ObservationGroup, ObsTerm, RewardManager, RewTerm
 from resnav.envs.mdp import observations as obs
 from resnav.envs.mdp import rewards as rew
 from resnav.envs.mdp import terminations as term
@@ -65,6 +65,16 @@ def default_rewards() -> dict[str, RewTerm]:
     }
 
 
+def default_terminations() -> dict[str, DoneTerm]:
+    """legged_gym's: any base contact, tipping over; plus an unstable simulation and leaving the grid."""
+    return {
+        "base_contact": DoneTerm(term.base_contact),
+        "bad_orientation": DoneTerm(term.bad_orientation),
+        "physics_unstable": DoneTerm(term.physics_unstable),
+        "out_of_terrain": DoneTerm(term.out_of_terrain),
+    }
+
+
 def locomotion_terrain() -> TerrainConfig:
     """Boxes and hills with a few obstacles and (partly invisible) pits at the higher levels."""
     base = TerrainConfig()
@@ -93,6 +103,7 @@ class LocomotionEnvCfg:
     actor_obs: dict[str, ObsTerm] = field(default_factory=lambda: default_observations(perceived=True, noise=True))
     critic_obs: dict[str, ObsTerm] = field(default_factory=lambda: default_observations(perceived=False, noise=False))
     rewards: dict[str, RewTerm] = field(default_factory=default_rewards)
+    terminations: dict[str, DoneTerm] = field(default_factory=default_terminations)  # "out_of_terrain": not a fall
     # legged_gym: a negative step total is clipped to 0, so ending an episode early never pays.
     clip_negative_reward: bool = True
     curriculum: bool = True
@@ -129,6 +140,8 @@ class LocomotionEnv(VecEnv):
         variants, self.variant_table = model_variants(model, cfg.frictions, cfg.added_base_masses)
         self.sim.set_model_variants(variants)
         self.scan = FootHeightScan(height_layers(terrain, self.device))
+        self.no_features = torch.zeros(self.num_envs, terrain.num_features + 1, dtype=torch.bool, device=self.device)
+        self.no_features[:, 0] = True  # slot 0: "no feature"
         self.visibility = FeatureVisibility(terrain, self.num_envs, seed=cfg.seed, device=self.device)
         grid = terrain.true
         self.terrain_bounds = (
@@ -181,6 +194,10 @@ class LocomotionEnv(VecEnv):
     def base_yaw(self) -> torch.Tensor:
         return yaw_from_quat(self.state.base_quat_w)
 
+    def base_ground(self, xy: torch.Tensor) -> torch.Tensor:
+        """Height [N, M] of the base terrain (pits filled, obstacles removed) under world points ``xy`` [N, M, 2]."""
+        return self.scan.heights.sample(xy, self.no_features, "nearest")
+
     def get_observations(self) -> TensorDict:
         return TensorDict(
             {"actor": self.actor_obs.compute(self), "critic": self.critic_obs.compute(self)},
@@ -199,12 +216,7 @@ class LocomotionEnv(VecEnv):
         self.command.update(self.step_dt, self.base_yaw)
         self._push()
 
-        self.termination_reasons = {
-            "base_contact": term.base_contact(self),
-            "bad_orientation": term.bad_orientation(self),
-            "physics_unstable": term.physics_unstable(self),
-            "out_of_terrain": term.out_of_terrain(self),
-        }
+        self.termination_reasons = {k: t.func(self, **t.params) for k, t in self.cfg.terminations.items()}
         self.terminated = torch.stack(list(self.termination_reasons.values())).any(dim=0)
         time_outs = self.episode_length_buf >= self.max_episode_length
         rewards = self.rewards.compute(self)

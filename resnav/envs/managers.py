@@ -35,6 +35,14 @@ class RewTerm:
     params: dict[str, Any] = field(default_factory=dict)
 
 
+@dataclass
+class DoneTerm:
+    """One termination term: the episode ends where ``func(env, **params)`` is True."""
+
+    func: Callable[..., torch.Tensor]
+    params: dict[str, Any] = field(default_factory=dict)
+
+
 def _instantiate(func: Callable | type, env: Any, params: dict[str, Any]) -> Callable[[Any], torch.Tensor]:
     """Bind a term: stateful classes are built once with the env, functions get their params."""
     if inspect.isclass(func):

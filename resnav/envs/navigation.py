@@ -301,7 +301,7 @@ class NavigationEnv(VecEnv):
 
         self.terminated = (
             term.bad_orientation(self)
-            | nav_term.base_below_ground(self)
+            | term.base_below_ground(self)
             | nav_term.physics_unstable(self)
             | term.out_of_terrain(self)
         )

@@ -73,7 +73,7 @@ def evaluate(policy_path: Path, cfg: LocomotionEnvCfg, duration_s: float = 20.0,
         command = env.command.value.clone()
         obs, _, dones, _ = env.step(policy(obs["actor"]))
         reasons = env.termination_reasons
-        failed = reasons["base_contact"] | reasons["bad_orientation"] | reasons["physics_unstable"]
+        failed = torch.stack([v for k, v in reasons.items() if k != "out_of_terrain"]).any(dim=0)
         upright = ~fell & ~left & ~dones
         state = env.state
         # The state of reset envs is their fresh spawn: measure only envs that did not end this step.

@@ -5,7 +5,10 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import replace
 
-from resnav.envs.locomotion import LocomotionEnvCfg
+from resnav.envs.locomotion import LocomotionEnvCfg, default_terminations
+from resnav.envs.managers import DoneTerm, RewTerm
+from resnav.envs.mdp import rewards as rew
+from resnav.envs.mdp import terminations as term
 from resnav.envs.mdp.commands import VelocityCommandCfg
 from resnav.envs.mdp.pit_starts import PitStartCfg
 from resnav.envs.navigation import NavigationEnvCfg, navigation_observations
@@ -73,10 +76,16 @@ def loco_rough() -> tuple[LocomotionEnvCfg, dict]:
 
 
 def loco_recovery() -> tuple[LocomotionEnvCfg, dict]:
-    """``rough`` with recovery-state initialisation: 40 % of the resets on a pit tile start on the rim
-    of a pit the robot cannot see, so climbing a leg back out is practised (fine-tune of ``rough``)."""
+    """``rough`` with recovery-state initialisation (a fine-tune of ``rough``): 40 % of the resets on a
+    pit tile start on the rim of a pit the robot cannot see. A base that sinks onto the rim touches it
+    at once, so those episodes do not end on base contact but as the navigation env's do (base within
+    0.25 m of the pit-filled ground, or tipped over); base contact costs 2 per second instead."""
     env, train = loco_rough()
-    return replace(env, pit_starts=PitStartCfg(share=0.4)), train
+    terminations = default_terminations()
+    terminations["base_contact"] = DoneTerm(term.base_contact, {"exempt_rim_starts": True})
+    terminations["base_below_ground"] = DoneTerm(term.base_below_ground)
+    rewards = {**env.rewards, "base_contact": RewTerm(rew.base_contact, -2.0)}
+    return replace(env, pit_starts=PitStartCfg(share=0.4), terminations=terminations, rewards=rewards), train
 
 
 def loco_tiny() -> tuple[LocomotionEnvCfg, dict]:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import torch
 
-from resnav.envs.mdp.contacts import FOOT_IDS, LEG_COLLISION_IDS
+from resnav.envs.mdp.contacts import BASE_ID, FOOT_IDS, LEG_COLLISION_IDS
 
 
 def track_lin_vel_xy_exp(env, std: float = 0.5) -> torch.Tensor:
@@ -36,6 +36,11 @@ def joint_acc_l2(env) -> torch.Tensor:
 
 def action_rate_l2(env) -> torch.Tensor:
     return (env.actions - env.prev_actions).square().sum(dim=1)
+
+
+def base_contact(env, threshold: float = 1.0) -> torch.Tensor:
+    """1 while the base touches anything with more than ``threshold`` newtons."""
+    return (env.state.contact_force_w[:, BASE_ID].norm(dim=-1) > threshold).float()
 
 
 def undesired_contacts(env, threshold: float = 0.1) -> torch.Tensor:

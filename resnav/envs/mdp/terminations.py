@@ -9,8 +9,16 @@ import torch
 from resnav.envs.mdp.contacts import BASE_ID
 
 
-def base_contact(env, threshold: float = 1.0) -> torch.Tensor:
-    return env.state.contact_force_w[:, BASE_ID].norm(dim=-1) > threshold
+def base_contact(env, threshold: float = 1.0, exempt_rim_starts: bool = False) -> torch.Tensor:
+    """The base touches anything; ``exempt_rim_starts``: not for episodes that started on a pit's rim."""
+    touching = env.state.contact_force_w[:, BASE_ID].norm(dim=-1) > threshold
+    return touching & ~env.started_on_rim if exempt_rim_starts else touching
+
+
+def base_below_ground(env, min_height: float = 0.25) -> torch.Tensor:
+    """The base is less than ``min_height`` above the ground with pits filled (it fell into a pit)."""
+    ground = env.base_ground(env.state.base_pos_w[:, None, :2])[:, 0]
+    return env.state.base_pos_w[:, 2] - ground < min_height
 
 
 def bad_orientation(env, limit_angle: float = math.radians(70.0)) -> torch.Tensor:
