@@ -65,14 +65,12 @@ def test_rim_start_hides_its_pit_and_drops_a_foot_into_it(env):
         x, y = env.spawn_xy[env_id].numpy()
         nearest = min(pits, key=lambda fid: float(features[fid - 1].shape.sdf(np.array(x), np.array(y))))
         assert not env.visibility.visible[env_id, nearest], "the pit the robot starts at must be invisible"
-    nothing_visible = torch.zeros_like(env.visibility.visible)  # the grid with pits filled
-    nothing_visible[:, 0] = True  # slot 0: "no feature"
     deepest = torch.zeros(env.num_envs)
     with torch.inference_mode():
         for _ in range(25):  # 0.5 s of standing (zero action: the default pose)
             env.step(torch.zeros(env.num_envs, env.num_actions))
             feet = env.state.foot_pos_w
-            ground = env.scan.heights.sample(feet[..., :2], nothing_visible, "nearest")
+            ground = env.base_ground(feet[..., :2])  # the ground with pits filled
             deepest = torch.maximum(deepest, (ground - feet[..., 2]).amax(dim=1))
     assert (deepest[on_pits] > 0.1).float().mean() >= 0.5, f"feet did not drop into the pits: {deepest[on_pits]}"
     assert (deepest[~on_pits] < 0.1).all(), f"a foot went below the ground away from pits: {deepest[~on_pits]}"

@@ -140,8 +140,6 @@ class LocomotionEnv(VecEnv):
         variants, self.variant_table = model_variants(model, cfg.frictions, cfg.added_base_masses)
         self.sim.set_model_variants(variants)
         self.scan = FootHeightScan(height_layers(terrain, self.device))
-        self.no_features = torch.zeros(self.num_envs, terrain.num_features + 1, dtype=torch.bool, device=self.device)
-        self.no_features[:, 0] = True  # slot 0: "no feature"
         self.visibility = FeatureVisibility(terrain, self.num_envs, seed=cfg.seed, device=self.device)
         grid = terrain.true
         self.terrain_bounds = (
@@ -196,7 +194,7 @@ class LocomotionEnv(VecEnv):
 
     def base_ground(self, xy: torch.Tensor) -> torch.Tensor:
         """Height [N, M] of the base terrain (pits filled, obstacles removed) under world points ``xy`` [N, M, 2]."""
-        return self.scan.heights.sample(xy, self.no_features, "nearest")
+        return self.scan.heights.sample_base(xy)
 
     def get_observations(self) -> TensorDict:
         return TensorDict(

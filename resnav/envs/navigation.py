@@ -204,8 +204,6 @@ class NavigationEnv(VecEnv):
         self.visibility = FeatureVisibility(
             terrain, n, cfg.visibility_exact, cfg.visibility_per_group, seed=cfg.seed, device=dev
         )
-        self.no_features = torch.zeros(n, terrain.num_features + 1, dtype=torch.bool, device=dev)
-        self.no_features[:, 0] = True
         self.policy_map = TraversabilityMap(terrain, layers, POLICY_MAP, device=dev)
         self._planner_map: TraversabilityMap | None = None
         origin = torch.tensor(terrain.true.origin, device=dev)
@@ -273,7 +271,7 @@ class NavigationEnv(VecEnv):
 
     def base_ground(self, xy: torch.Tensor) -> torch.Tensor:
         """Height [N, M] of the base terrain (pits filled, obstacles removed) under world points ``xy`` [N, M, 2]."""
-        return self.scan.heights.sample(xy, self.no_features, "nearest")
+        return self.scan.heights.sample_base(xy)
 
     @property
     def time_left(self) -> torch.Tensor:

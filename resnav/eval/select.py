@@ -41,19 +41,16 @@ def check_request(run_dir: Path, setting: str, course_seed: int, first: int, eve
 
 
 def validation_rows(
-    run_dir: Path,
+    checkpoints: list[tuple[int, Path]],
     setting: str,
     seed: int,
     envs: tuple[TestEnvSpec, ...],
     cfg: EvalConfig,
-    first: int = 0,
-    every: int = 1,
     progress: bool = True,
 ) -> list[dict]:
-    """Evaluate the run's checkpoints (iteration >= ``first``, every ``every``-th saved one) on ``envs``."""
-    found = check_request(run_dir, setting, cfg.course_seed, first, every)
+    """Evaluate ``checkpoints`` [(iteration, path)] (from ``check_request``) on ``envs``."""
     rows = []
-    jobs = [(it, path, spec) for spec in envs for it, path in found]  # environment-major: one course build each
+    jobs = [(it, path, spec) for spec in envs for it, path in checkpoints]  # environment-major: one course build each
     for it, path, spec in tqdm(jobs, desc="select", unit="run", disable=not progress):
         result = run_one(RunKey(setting, seed, spec), cfg, metrics_cfg=MetricsConfig(), checkpoint=path)
         s = result.summary
@@ -126,11 +123,11 @@ def main(
             raise ValueError(
                 f"--robots and --every must be >= 1 and --episode-s > 0, got {robots}, {every}, {episode_s}"
             )
-        check_request(Path(run_dir), setting.lower(), course_seed, first, every)
+        checkpoints = check_request(Path(run_dir), setting.lower(), course_seed, first, every)
         cfg = EvalConfig(num_robots=robots, episode_s=episode_s, course_seed=course_seed, loco_policy=loco_policy)
         specs = parse_test_envs(envs)
         out_dir = claim_dir(out) if out is not None else new_results_dir("results", prefix="select_")
-        rows = validation_rows(Path(run_dir), setting.lower(), seed, specs, cfg, first, every)
+        rows = validation_rows(checkpoints, setting.lower(), seed, specs, cfg)
     except (ValueError, FileNotFoundError, FileExistsError) as err:
         raise SystemExit(f"resnav eval select: {err}") from None
     with open(out_dir / "selection.csv", "w", newline="") as f:

@@ -43,6 +43,12 @@ class HeightGrid:
         sx, sy = self.size
         return (self.origin[0] + sx / 2, self.origin[1] + sy / 2)
 
+    def nearest_cell(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Indices (i, j) of the cells nearest to world points (``x``, ``y``), clamped to the grid."""
+        i = np.clip(np.rint((np.asarray(x) - self.origin[0]) / self.resolution), 0, self.shape[0] - 1)
+        j = np.clip(np.rint((np.asarray(y) - self.origin[1]) / self.resolution), 0, self.shape[1] - 1)
+        return i.astype(int), j.astype(int)
+
     @classmethod
     def flat(cls, size_x: float, size_y: float, resolution: float = 0.04, height: float = 0.0) -> HeightGrid:
         """A flat grid centred on the world origin."""

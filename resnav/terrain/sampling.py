@@ -47,6 +47,16 @@ class LayeredGrid:
         fy = (xy[..., 1] - self.origin[1]) / self.resolution
         return fx, fy
 
+    def _nearest_rows(self, xy: torch.Tensor) -> torch.Tensor:
+        """Flat index [...] of the cell nearest to each world point ``xy`` [..., 2] (clamped to the grid)."""
+        nx, ny = self.shape
+        fx, fy = self._cells(xy)
+        return fx.round().clamp_(0, nx - 1).long() * ny + fy.round().clamp_(0, ny - 1).long()
+
+    def sample_base(self, xy: torch.Tensor) -> torch.Tensor:
+        """Base layer (every feature removed: pits filled, obstacles flattened) at the cells nearest to ``xy``."""
+        return self.packed[self._nearest_rows(xy), 1]
+
     def _perceive(self, rows: torch.Tensor, visible: torch.Tensor | None) -> torch.Tensor:
         """Values at flat cell indices ``rows`` [N, M] for each env's ``visible`` [N, F + 1]."""
         n = rows.shape[0]
@@ -62,12 +72,10 @@ class LayeredGrid:
             raise ValueError(f"xy must be [N, M, 2], got {tuple(xy.shape)}")
         if visible is not None and visible.shape[0] != xy.shape[0]:
             raise ValueError(f"visible has {visible.shape[0]} envs but xy has {xy.shape[0]}")
+        if interp == "nearest":
+            return self._perceive(self._nearest_rows(xy), visible)
         nx, ny = self.shape
         fx, fy = self._cells(xy)
-        if interp == "nearest":
-            ix = fx.round().clamp_(0, nx - 1).long()
-            iy = fy.round().clamp_(0, ny - 1).long()
-            return self._perceive(ix * ny + iy, visible)
         if interp != "bilinear":
             raise ValueError(f"interp must be 'nearest' or 'bilinear', got {interp!r}")
         fx, fy = fx.clamp(0, nx - 1), fy.clamp(0, ny - 1)

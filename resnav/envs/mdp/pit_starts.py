@@ -50,9 +50,7 @@ class PitEdgeStarts:
             chosen = rng.choice(fids, size=k)
             for slot, fid in enumerate(chosen):
                 points[row, col, slot, :2] = self._rim_point(rng, terrain.features[fid - 1].shape)
-            i = np.clip(np.rint((points[row, col, :, 0] - base.origin[0]) / base.resolution), 0, base.shape[0] - 1)
-            j = np.clip(np.rint((points[row, col, :, 1] - base.origin[1]) / base.resolution), 0, base.shape[1] - 1)
-            points[row, col, :, 2] = base.heights[i.astype(int), j.astype(int)]
+            points[row, col, :, 2] = base.heights[base.nearest_cell(points[row, col, :, 0], points[row, col, :, 1])]
             ids[row, col] = chosen
             available[row, col] = True
         self.points = torch.as_tensor(points, device=device)
