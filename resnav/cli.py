@@ -43,7 +43,15 @@ def _terrain_sample(args: argparse.Namespace) -> int:
 def _train(args: argparse.Namespace) -> int:
     from resnav.rl.train import train
 
-    train(args.task, args.preset, run_dir=args.run_dir, resume=args.resume, iterations=args.iterations, seed=args.seed)
+    train(
+        args.task,
+        args.preset,
+        run_dir=args.run_dir,
+        resume=args.resume,
+        iterations=args.iterations,
+        seed=args.seed,
+        loco_policy=args.loco_policy,
+    )
     return 0
 
 
@@ -173,6 +181,9 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--run-dir", type=Path, default=None, help="default: logs/<task>_<preset>[_seed<K>]")
     train.add_argument("--iterations", type=int, default=None, help="total iterations (default: the preset's)")
     train.add_argument("--seed", type=int, default=None)
+    train.add_argument(
+        "--loco-policy", type=Path, default=None, help="nav: frozen locomotion TorchScript (default: shipped)"
+    )
     train.set_defaults(func=_train)
 
     evaluate_parser = groups.add_parser(

@@ -59,3 +59,19 @@ def test_train_tiny_writes_checkpoint_and_policy_navigates(loco_policy, tmp_path
     assert (shipped / "model_1.pt").exists() and (shipped / "config.yaml").exists()
     with pytest.raises(SystemExit, match=r"already holds model_1\.pt"):
         main(args)
+
+
+def test_train_nav_drives_the_given_locomotion_policy(loco_policy, tmp_path: Path) -> None:
+    run_dir = tmp_path / "nav_tiny"
+    policy = tmp_path / "loco" / "policy.pt"
+    with pytest.raises(SystemExit, match=r"no such file .*policy\.pt"):
+        main(["train", "nav", "--preset", "tiny", "--run-dir", str(run_dir), "--loco-policy", str(policy)])
+    with pytest.raises(SystemExit, match="only the navigation task"):
+        main(["train", "loco", "--preset", "tiny", "--run-dir", str(run_dir), "--loco-policy", str(policy)])
+    assert not run_dir.exists()
+
+    policy.parent.mkdir()
+    policy.write_bytes((loco_controller.SHIPPED_POLICY_DIR / "policy.pt").read_bytes())
+    args = ["train", "nav", "--preset", "tiny", "--run-dir", str(run_dir), "--iterations", "1"]
+    assert main([*args, "--loco-policy", str(policy)]) == 0
+    assert f"loco_policy: {policy}" in (run_dir / "config.yaml").read_text()

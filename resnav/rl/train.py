@@ -31,11 +31,22 @@ def train(
     resume: bool = False,
     iterations: int | None = None,
     seed: int | None = None,
+    loco_policy: Path | None = None,
 ) -> Path:
-    """Train (or resume) a preset; returns the run directory holding checkpoints and TensorBoard logs."""
+    """Train (or resume) a preset; returns the run directory holding checkpoints and TensorBoard logs.
+
+    ``loco_policy`` (nav only) replaces the frozen locomotion policy the navigator commands; it is
+    recorded in the run's config.
+    """
     env_cfg, train_cfg = get_preset(task, preset)
     if seed is not None:
         env_cfg.seed = seed
+    if loco_policy is not None:
+        if task != "nav":
+            raise SystemExit("--loco-policy: only the navigation task commands a frozen locomotion policy")
+        if not Path(loco_policy).is_file():
+            raise SystemExit(f"--loco-policy: no such file {loco_policy} (expected a `resnav ship loco` policy.pt)")
+        env_cfg.loco_policy = str(loco_policy)
     torch.manual_seed(env_cfg.seed)
     run_dir = Path(run_dir or f"logs/{task}_{preset}" + ("" if seed is None else f"_seed{seed}"))
     checkpoint = latest_checkpoint(run_dir)
