@@ -58,7 +58,7 @@ def _train(args: argparse.Namespace) -> int:
 def _eval_loco(args: argparse.Namespace) -> int:
     from resnav.eval.loco import main as eval_loco_main
 
-    return eval_loco_main(args.checkpoint, args.envs, args.seed, args.level, args.json)
+    return eval_loco_main(args.checkpoint, args.envs, args.seed, args.level, args.json, args.rim_starts)
 
 
 def _eval_nav(args: argparse.Namespace) -> int:
@@ -208,7 +208,10 @@ def build_parser() -> argparse.ArgumentParser:
     eval_loco.add_argument("--checkpoint", type=Path, default=None, help="TorchScript policy (default: shipped)")
     eval_loco.add_argument("--envs", type=int, default=256)
     eval_loco.add_argument("--seed", type=int, default=0)
-    eval_loco.add_argument("--level", type=int, default=5, help="terrain difficulty row (0-9)")
+    eval_loco.add_argument("--level", type=int, default=None, help="terrain row 0-9 (default 5; rim starts 6)")
+    eval_loco.add_argument(
+        "--rim-starts", action="store_true", help="recovery from the rim of an unseen pit instead of tracking"
+    )
     eval_loco.add_argument("--json", action="store_true", help="print one JSON object")
     eval_loco.set_defaults(func=_eval_loco)
     select = evaluate.add_parser(

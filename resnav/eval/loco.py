@@ -95,12 +95,24 @@ def evaluate(policy_path: Path, cfg: LocomotionEnvCfg, duration_s: float = 20.0,
 
 
 def main(
-    checkpoint: Path | None = None, num_envs: int = 256, seed: int = 0, level: int = 5, as_json: bool = False
+    checkpoint: Path | None = None,
+    num_envs: int = 256,
+    seed: int = 0,
+    level: int | None = None,
+    as_json: bool = False,
+    rim_starts: bool = False,
 ) -> int:
+    """Velocity tracking (row 5 by default) or, with ``rim_starts``, recovery from pit rims (row 6)."""
     path = Path(checkpoint) if checkpoint else SHIPPED_POLICY_DIR / "policy.pt"
     if not path.exists():
         raise SystemExit(f"no locomotion policy at {path}; train one (`resnav train loco`) or pass --checkpoint")
-    result = evaluate(path, eval_env_cfg(num_envs, seed, level), progress=not as_json)
+    if rim_starts:
+        from resnav.eval.loco_rim_starts import evaluate_rim_starts, rim_start_env_cfg
+
+        cfg = rim_start_env_cfg(num_envs, seed, 6 if level is None else level)
+        result = evaluate_rim_starts(path, cfg, progress=not as_json)
+    else:
+        result = evaluate(path, eval_env_cfg(num_envs, seed, 5 if level is None else level), progress=not as_json)
     if as_json:
         print(json.dumps(result))
     else:

@@ -1,0 +1,91 @@
+"""``resnav eval loco --rim-starts``: how often the locomotion policy gets out of a misstep into an unseen pit.
+
+Every robot on a pit tile starts on the rim of a pit it cannot see (the ``recovery`` preset's
+recovery-state initialisation), walks a commanded velocity of at least 0.5 m/s for a few seconds,
+and ends in one of three ways: it falls (the ``recovery`` terminations: base within 0.25 m of the
+pit-filled ground, base contact outside rim starts, tipping), it walks away (more than
+``walk_away_m`` from its start), or it stays stuck at the pit.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import torch
+from tqdm import trange
+
+from resnav.envs.locomotion import LocomotionEnv, LocomotionEnvCfg
+from resnav.envs.mdp.commands import VelocityCommandCfg
+from resnav.eval.loco import eval_env_cfg
+from resnav.rl.presets import get_preset
+
+
+def rim_start_env_cfg(num_envs: int = 64, seed: int = 0, level: int = 6, duration_s: float = 5.0) -> LocomotionEnvCfg:
+    """``resnav eval loco``'s nominal env on the ``recovery`` terrain: every reset on a pit tile starts
+    on a pit's rim; one command per robot, planar speed in [0.5, 1.17] m/s, |wz| <= 0.5 rad/s."""
+    recovery, _ = get_preset("loco", "recovery")
+    nominal = eval_env_cfg(num_envs, seed, level, duration_s)
+    commands = VelocityCommandCfg(
+        lin_vel_x=(-1.0, 1.0),
+        lin_vel_y=(-0.6, 0.6),
+        ang_vel_z=(-0.5, 0.5),
+        heading_mode=False,
+        standing_share=0.0,
+        resample_time_s=duration_s + 1.0,
+        min_planar_speed=0.0,
+    )
+    return replace(
+        nominal,
+        terrain=replace(recovery.terrain, seed=nominal.terrain.seed),
+        pit_starts=replace(recovery.pit_starts, share=1.0),
+        terminations=recovery.terminations,
+        commands=commands,
+    )
+
+
+def _slow_commands_raised(env: LocomotionEnv, min_speed: float = 0.5) -> None:
+    """Scale planar commands below ``min_speed`` up to it (a robot told to stand cannot walk away)."""
+    planar = env.command.value[:, :2]
+    speed = planar.norm(dim=1, keepdim=True)
+    direction = torch.where(speed > 1e-6, planar / speed.clamp_min(1e-6), torch.tensor([1.0, 0.0]))
+    env.command.value[:, :2] = torch.where(speed < min_speed, direction * min_speed, planar)
+
+
+@torch.inference_mode()
+def evaluate_rim_starts(
+    policy_path: Path, cfg: LocomotionEnvCfg, duration_s: float = 5.0, walk_away_m: float = 1.0, progress: bool = True
+) -> dict:
+    """Roll out the first episode of every env for ``duration_s``; shares are over rim starts only."""
+    torch.manual_seed(cfg.seed)
+    policy = torch.jit.load(str(policy_path)).eval()
+    env = LocomotionEnv(cfg, verbose=False)
+    rim = env.started_on_rim.clone()
+    if not rim.any():
+        raise ValueError(f"no env started on a pit rim: terrain row {cfg.fixed_level} has no pit tiles")
+    _slow_commands_raised(env)
+    start = env.spawn_xy.clone()
+    ended = torch.zeros(env.num_envs, dtype=torch.bool)
+    fell = torch.zeros(env.num_envs, dtype=torch.bool)
+    obs = env.get_observations()
+    for _ in trange(math.ceil(duration_s / env.step_dt), desc="eval rim starts", disable=not progress):
+        obs, _, dones, _ = env.step(policy(obs["actor"]))
+        failed = torch.stack([v for k, v in env.termination_reasons.items() if k != "out_of_terrain"]).any(dim=0)
+        fell |= dones & failed & ~ended
+        ended |= dones
+    distance = (env.state.base_pos_w[:, :2] - start).norm(dim=1)
+    walked = ~ended & (distance > walk_away_m)
+    stuck = ~ended & ~walked
+    count = int(rim.sum())
+    return {
+        "rim_starts": count,
+        "fall_rate": float(fell[rim].float().mean()),
+        "walked_away_rate": float(walked[rim].float().mean()),
+        "stuck_rate": float(stuck[rim].float().mean()),
+        "left_terrain_rate": float((ended & ~fell)[rim].float().mean()),
+        "envs": env.num_envs,
+        "level": cfg.fixed_level,
+        "duration_s": duration_s,
+        "seed": cfg.seed,
+    }
