@@ -75,3 +75,7 @@ def test_train_nav_drives_the_given_locomotion_policy(loco_policy, tmp_path: Pat
     args = ["train", "nav", "--preset", "tiny", "--run-dir", str(run_dir), "--iterations", "1"]
     assert main([*args, "--loco-policy", str(policy)]) == 0
     assert f"loco_policy: {policy}" in (run_dir / "config.yaml").read_text()
+    with pytest.raises(SystemExit, match=r"trained on the locomotion policy .*pass --loco-policy"):
+        main([*args, "--resume", "--iterations", "2"])
+    assert main([*args, "--resume", "--iterations", "2", "--loco-policy", str(policy)]) == 0
+    assert f"loco_policy: {policy}" in (run_dir / "config_resume_model_0.yaml").read_text()

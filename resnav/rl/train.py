@@ -6,6 +6,7 @@ import time
 from pathlib import Path
 
 import torch
+import yaml
 
 from resnav.rl.presets import get_preset
 from resnav.rl.runner import ResnavRunner, latest_checkpoint
@@ -22,6 +23,19 @@ def make_env(task: str, env_cfg, verbose: bool = True):
 
         return NavigationEnv(env_cfg, verbose=verbose)
     raise ValueError(f"unknown task {task!r}")
+
+
+def recorded_loco_policy(run_dir: Path) -> str | None:
+    """The ``env.loco_policy`` of a run's latest config (``config.yaml`` or ``config_resume_model_<it>.yaml``)."""
+    configs = [(-1, run_dir / "config.yaml")] if (run_dir / "config.yaml").exists() else []
+    for path in run_dir.glob("config_resume_model_*.yaml"):
+        iteration = path.stem.removeprefix("config_resume_model_")
+        if iteration.isdigit():
+            configs.append((int(iteration), path))
+    if not configs:
+        return None
+    config = yaml.safe_load(max(configs)[1].read_text())
+    return (config.get("env") or {}).get("loco_policy")
 
 
 def train(
@@ -57,6 +71,12 @@ def train(
         )
     if resume and checkpoint is None:
         raise SystemExit(f"--resume: no model_*.pt in {run_dir}")
+    recorded = recorded_loco_policy(run_dir) if checkpoint is not None and task == "nav" else None
+    if recorded is not None and loco_policy is None:
+        raise SystemExit(
+            f"{run_dir} was trained on the locomotion policy {recorded}; pass --loco-policy {recorded} "
+            "(or another one, on purpose) to resume it"
+        )
     # The first run writes config.yaml; a resume records its own config next to it (never overwrites).
     config_name = "config.yaml" if checkpoint is None else f"config_resume_{checkpoint.stem}.yaml"
     config_path = dump_yaml(run_dir / config_name, task=task, preset=preset, env=env_cfg, train=train_cfg)
