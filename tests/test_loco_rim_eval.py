@@ -13,7 +13,8 @@ from resnav.eval.loco_rim_starts import evaluate_rim_starts, rim_start_env_cfg
 from resnav.terrain.config import Ramp
 
 
-def small_cfg(pits: Ramp = Ramp(2, 8)):
+def small_cfg(pits: Ramp | None = None):
+    pits = pits or Ramp(2, 8)
     cfg = rim_start_env_cfg(num_envs=16, seed=3, level=2)
     terrain = replace(cfg.terrain, num_rows=3, tile_size=4.0, pits=replace(cfg.terrain.pits, count=pits))
     return replace(cfg, terrain=terrain, nthread=2)

@@ -10,6 +10,7 @@ import torch
 from resnav.cli import main
 from resnav.envs import loco_controller
 from resnav.envs.navigation import NavigationEnv
+from resnav.eval.settings import env_config
 from resnav.navigators.policy import PolicyNavigator
 from resnav.rl.presets import PRESETS, get_preset
 
@@ -79,3 +80,14 @@ def test_train_nav_drives_the_given_locomotion_policy(loco_policy, tmp_path: Pat
         main([*args, "--resume", "--iterations", "2"])
     assert main([*args, "--resume", "--iterations", "2", "--loco-policy", str(policy)]) == 0
     assert f"loco_policy: {policy}" in (run_dir / "config_resume_model_0.yaml").read_text()
+
+    # ship: the locomotion policy travels with the checkpoint, and evaluation drives it
+    shipped = tmp_path / "shipped"
+    ship = ["ship", "nav", "--run-dir", str(run_dir), "--setting", "tiny", "--seed", "0", "--out"]
+    assert main([*ship, str(shipped)]) == 0
+    assert (shipped / "loco_policy.pt").read_bytes() == policy.read_bytes()
+    assert env_config("tiny", shipped).loco_policy == str(shipped / "loco_policy.pt")
+    assert env_config("planner", shipped).loco_policy is None and env_config("tiny", tmp_path).loco_policy is None
+    policy.unlink()
+    with pytest.raises(SystemExit, match="which is missing"):
+        main([*ship, str(tmp_path / "elsewhere")])

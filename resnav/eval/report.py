@@ -165,6 +165,7 @@ def _run_record(r: RunResult) -> dict:
         "seed": r.key.seed,
         "env": r.key.env.name,
         "source": r.source,
+        "loco_policy": r.loco_policy,
         "wall_s": round(r.wall_s, 2),
         "summary": r.summary,
         "robots": {k: v.tolist() for k, v in r.metrics.items()} | {"lane": r.lanes.tolist()},

@@ -17,10 +17,11 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
+from resnav.envs.loco_controller import SHIPPED_POLICY_DIR
 from resnav.envs.mdp.contacts import BASE_ID
 from resnav.eval.course_env import CourseEnv, EvalConfig, TestEnvSpec, course_env_cfg, load_course
 from resnav.eval.metrics import MetricsConfig, Trajectories, robot_metrics, summarize
-from resnav.eval.settings import PLANNER, env_config, load_navigator
+from resnav.eval.settings import PLANNER, env_config, load_navigator, run_dir
 from resnav.navigators.base import Navigator
 
 BASE_CONTACT_FORCE = 1.0  # [N] base contact counts above this peak force in a step (as the collision reward)
@@ -51,6 +52,7 @@ class RunResult:
     lanes: np.ndarray
     visible: np.ndarray
     wall_s: float
+    loco_policy: str = ""  # the locomotion policy the navigator commanded
 
     @property
     def summary(self) -> dict[str, float]:
@@ -108,7 +110,8 @@ def run_one(
     course = load_course(key.env.kind, cfg.lanes, cfg.course_seed)
     with torch.random.fork_rng():
         torch.manual_seed(key.seed)
-        env = CourseEnv(course, course_env_cfg(env_config(key.setting), key.env, key.seed, cfg))
+        folder = checkpoint.parent if checkpoint is not None else run_dir(key.setting, key.seed, checkpoints)
+        env = CourseEnv(course, course_env_cfg(env_config(key.setting, folder), key.env, key.seed, cfg))
         navigator, source = load_navigator(
             key.setting, key.seed, env.get_observations(), checkpoints, allow_untrained, checkpoint
         )
@@ -123,6 +126,7 @@ def run_one(
         lanes=env.lane.cpu().numpy(),
         visible=env.visibility.visible.cpu().numpy(),
         wall_s=time.perf_counter() - start,
+        loco_policy=env.cfg.loco_policy or str(SHIPPED_POLICY_DIR / "policy.pt"),
     )
 
 

@@ -2,12 +2,14 @@
 
 A trained setting ``s`` with training seed ``k`` lives in ``checkpoints/navigation/<s>/seed_<k>/``:
 the rsl-rl checkpoint with the highest iteration (``model_<it>.pt``) and, when present, the run's
-``config.yaml``, whose ``train`` section rebuilds the actor (else the preset's). The Planner has no
-training seeds; it is run once per evaluation seed.
+``config.yaml``, whose ``train`` section rebuilds the actor (else the preset's), and, for a policy
+trained on another locomotion policy than the shipped one, that policy as ``loco_policy.pt``. The
+Planner has no training seeds; it is run once per evaluation seed.
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import torch
@@ -26,6 +28,7 @@ PLANNER = "planner"
 LEARNED = tuple(PRESETS["nav"])  # ours, oracle, nopro, noext, nomem, noreg, tiny
 SETTINGS = (*LEARNED, PLANNER)
 CHECKPOINT_ROOT = Path(__file__).resolve().parents[2] / "checkpoints" / "navigation"
+PAIRED_LOCO_POLICY = "loco_policy.pt"  # in a checkpoint folder: the locomotion policy it was trained on
 TABLE_SETTINGS = ("oracle", "ours", PLANNER)  # Table I's columns
 ABLATION_SETTINGS = ("ours", "nopro", "noext", "nomem", "noreg")
 
@@ -59,9 +62,16 @@ def find_checkpoint(setting: str, seed: int, root: Path | None = None) -> Path:
     return checkpoint
 
 
-def env_config(setting: str) -> NavigationEnvCfg:
-    """The env config a setting was trained with (its observation groups); the Planner takes Ours'."""
+def env_config(setting: str, checkpoint_dir: Path | None = None) -> NavigationEnvCfg:
+    """The env config a setting was trained with (its observation groups); the Planner takes Ours'.
+
+    A learned setting drives the ``loco_policy.pt`` in ``checkpoint_dir`` when there is one (the
+    locomotion policy it was trained on), else the shipped locomotion policy.
+    """
     cfg, _ = get_preset("nav", "ours" if setting == PLANNER else setting)
+    paired = checkpoint_dir / PAIRED_LOCO_POLICY if checkpoint_dir is not None and setting != PLANNER else None
+    if paired is not None and paired.is_file():
+        cfg = replace(cfg, loco_policy=str(paired))
     return cfg
 
 

@@ -8,6 +8,7 @@ import tempfile
 from pathlib import Path
 
 import torch
+import yaml
 from rsl_rl.runners import OnPolicyRunner
 
 _CHECKPOINT = re.compile(r"model_(\d+)\.pt$")
@@ -51,3 +52,16 @@ def latest_checkpoint(run_dir: Path) -> Path | None:
     """The ``model_<it>.pt`` with the highest iteration in ``run_dir``, if any."""
     found = checkpoints_in(run_dir)
     return found[-1][1] if found else None
+
+
+def recorded_loco_policy(run_dir: Path) -> str | None:
+    """The ``env.loco_policy`` of a run's latest config (``config.yaml`` or ``config_resume_model_<it>.yaml``)."""
+    configs = [(-1, run_dir / "config.yaml")] if (run_dir / "config.yaml").exists() else []
+    for path in run_dir.glob("config_resume_model_*.yaml"):
+        iteration = path.stem.removeprefix("config_resume_model_")
+        if iteration.isdigit():
+            configs.append((int(iteration), path))
+    if not configs:
+        return None
+    config = yaml.safe_load(max(configs)[1].read_text())
+    return (config.get("env") or {}).get("loco_policy")

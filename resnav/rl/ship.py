@@ -5,7 +5,9 @@ navigation env loads), ``model.pt`` (the rsl-rl checkpoint, to resume or fine-tu
 ``config*.yaml`` and ``TRAINING.md`` (iterations, env steps, wall time, metrics).
 
 Navigation: ``checkpoints/navigation/<setting>/seed_<k>/`` holds the rsl-rl checkpoint
-``model_<it>.pt`` (what evaluation, export and the demo load) and the run's ``config*.yaml``.
+``model_<it>.pt`` (what evaluation, export and the demo load) and the run's ``config*.yaml``; a run
+trained on another locomotion policy than the shipped one (``resnav train nav --loco-policy``) also
+ships that policy as ``loco_policy.pt``, which evaluation and the demo then drive.
 """
 
 from __future__ import annotations
@@ -17,8 +19,9 @@ from pathlib import Path
 
 from resnav.envs.loco_controller import SHIPPED_POLICY_DIR, export_policy
 from resnav.envs.locomotion import LocomotionEnv
+from resnav.eval.settings import PAIRED_LOCO_POLICY
 from resnav.rl.presets import get_preset
-from resnav.rl.runner import latest_checkpoint
+from resnav.rl.runner import latest_checkpoint, recorded_loco_policy
 
 
 def ship_locomotion(
@@ -51,10 +54,15 @@ def ship_navigation(run_dir: Path, out_dir: Path, checkpoint: Path | None = None
     shipped = latest_checkpoint(out_dir)
     if shipped is not None:
         raise SystemExit(f"{out_dir} already holds {shipped.name}; move it away first")
+    loco_policy = recorded_loco_policy(run_dir)
+    if loco_policy is not None and not Path(loco_policy).is_file():
+        raise SystemExit(f"{run_dir} was trained on the locomotion policy {loco_policy}, which is missing")
     out_dir.mkdir(parents=True, exist_ok=True)
     shutil.copy2(checkpoint, out_dir / checkpoint.name)
     for config in sorted(run_dir.glob("config*.yaml")):
         shutil.copy2(config, out_dir / config.name)
+    if loco_policy is not None:
+        shutil.copy2(loco_policy, out_dir / PAIRED_LOCO_POLICY)
     return out_dir
 
 

@@ -6,10 +6,9 @@ import time
 from pathlib import Path
 
 import torch
-import yaml
 
 from resnav.rl.presets import get_preset
-from resnav.rl.runner import ResnavRunner, latest_checkpoint
+from resnav.rl.runner import ResnavRunner, latest_checkpoint, recorded_loco_policy
 from resnav.utils.config_io import dump_yaml
 
 
@@ -23,19 +22,6 @@ def make_env(task: str, env_cfg, verbose: bool = True):
 
         return NavigationEnv(env_cfg, verbose=verbose)
     raise ValueError(f"unknown task {task!r}")
-
-
-def recorded_loco_policy(run_dir: Path) -> str | None:
-    """The ``env.loco_policy`` of a run's latest config (``config.yaml`` or ``config_resume_model_<it>.yaml``)."""
-    configs = [(-1, run_dir / "config.yaml")] if (run_dir / "config.yaml").exists() else []
-    for path in run_dir.glob("config_resume_model_*.yaml"):
-        iteration = path.stem.removeprefix("config_resume_model_")
-        if iteration.isdigit():
-            configs.append((int(iteration), path))
-    if not configs:
-        return None
-    config = yaml.safe_load(max(configs)[1].read_text())
-    return (config.get("env") or {}).get("loco_policy")
 
 
 def train(
