@@ -227,7 +227,7 @@ def build_parser() -> argparse.ArgumentParser:
     select.add_argument("--every", type=int, default=1, help="evaluate every k-th saved checkpoint")
     select.add_argument("--out", type=Path, default=None, help="output folder (default: results/select_<timestamp>)")
     select.add_argument("--episode-s", type=float, default=18.0, help="episode length [s]")
-    select.add_argument("--loco-policy", default=None, help="TorchScript locomotion policy (default: shipped)")
+    select.add_argument("--loco-policy", default=None, help="TorchScript locomotion policy (default: the run's)")
     select.set_defaults(func=_eval_select)
 
     play = groups.add_parser("play", help="render a policy to video").add_subparsers(dest="command", required=True)

@@ -20,7 +20,7 @@ from resnav.eval.metrics import MetricsConfig
 from resnav.eval.report import claim_dir, new_results_dir
 from resnav.eval.runner import RunKey, run_one
 from resnav.eval.settings import LEARNED
-from resnav.rl.runner import checkpoints_in
+from resnav.rl.runner import checkpoints_in, recorded_loco_policy
 
 TEST_COURSE_SEED = 0
 SELECTION_COLUMNS = ("iteration", "env", "success_rate", "fall_rate", "in_pit_rate", "stall_rate", "time_mean")
@@ -90,7 +90,8 @@ def selection_markdown(rows: list[dict], cfg: EvalConfig, run_dir: Path) -> str:
         f"# Checkpoint selection: `{run_dir}`",
         "",
         f"Validation courses: layout seed {cfg.course_seed} (the test courses use {TEST_COURSE_SEED}), "
-        f"{cfg.num_robots} robots, {cfg.episode_s:g} s episodes. Success in %; fell and in-pit in brackets.",
+        f"{cfg.num_robots} robots, {cfg.episode_s:g} s episodes, locomotion policy "
+        f"`{cfg.loco_policy or 'checkpoints/locomotion/policy.pt'}`. Success in %; fell and in-pit in brackets.",
         "",
         "| iteration | " + " | ".join(envs) + " | mean success |",
         "|---" * (len(envs) + 2) + "|",
@@ -124,6 +125,8 @@ def main(
                 f"--robots and --every must be >= 1 and --episode-s > 0, got {robots}, {every}, {episode_s}"
             )
         checkpoints = check_request(Path(run_dir), setting.lower(), course_seed, first, every)
+        if loco_policy is None:
+            loco_policy = recorded_loco_policy(Path(run_dir))  # the one the run was trained on (None: shipped)
         cfg = EvalConfig(num_robots=robots, episode_s=episode_s, course_seed=course_seed, loco_policy=loco_policy)
         specs = parse_test_envs(envs)
         out_dir = claim_dir(out) if out is not None else new_results_dir("results", prefix="select_")
