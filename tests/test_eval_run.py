@@ -85,6 +85,10 @@ def test_eval_writes_every_file_and_refuses_old_results(
         assert (out / name).stat().st_size > 0, name
     saved = json.loads((out / "results.json").read_text())
     assert saved["envs"] == printed["envs"] and len(saved["runs"]) == 4
+    for run in saved["runs"]:  # each robot's own lane: 2 of 3 features seen at 50 %, none at 0 %
+        seen = [sum(lane) for lane in run["robots"]["lane_features_visible"]]
+        assert seen == ([2, 2, 2] if run["env"] == "Obstacles-50" else [0, 0, 0]), run["env"]
+        assert run["loco_policy"] == loco_policy
     assert len((out / "robots.csv").read_text().splitlines()) == 1 + 4 * 3
     table1 = (out / "table1.md").read_text()
     assert "Table I" in table1

@@ -168,7 +168,8 @@ def _run_record(r: RunResult) -> dict:
         "loco_policy": r.loco_policy,
         "wall_s": round(r.wall_s, 2),
         "summary": r.summary,
-        "robots": {k: v.tolist() for k, v in r.metrics.items()} | {"lane": r.lanes.tolist()},
+        "robots": {k: v.tolist() for k, v in r.metrics.items()}
+        | {"lane": r.lanes.tolist(), "lane_features_visible": r.lane_visible},
     }
 
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -53,6 +53,7 @@ class RunResult:
     visible: np.ndarray
     wall_s: float
     loco_policy: str = ""  # the locomotion policy the navigator commanded
+    lane_visible: list[list[bool]] = field(default_factory=list)  # per robot: its lane's features, seen or not
 
     @property
     def summary(self) -> dict[str, float]:
@@ -118,15 +119,17 @@ def run_one(
         torch.manual_seed(key.seed)
         hook = (lambda t: on_step(key, env, t)) if on_step else None
         traj = run_episode(env, navigator, planner_map=key.setting == PLANNER, on_step=hook)
+    lanes, visible = env.lane.cpu().numpy(), env.visibility.visible.cpu().numpy()
     return RunResult(
         key=key,
         source=source,
         traj=traj,
         metrics=robot_metrics(traj, metrics_cfg),
-        lanes=env.lane.cpu().numpy(),
-        visible=env.visibility.visible.cpu().numpy(),
+        lanes=lanes,
+        visible=visible,
         wall_s=time.perf_counter() - start,
         loco_policy=env.cfg.loco_policy or str(SHIPPED_POLICY_DIR / "policy.pt"),
+        lane_visible=[visible[i, course.lane_feature_ids(int(lane))].tolist() for i, lane in enumerate(lanes)],
     )
 
 
