@@ -132,6 +132,12 @@ def outcome_shares(results: Sequence[RunResult]) -> dict[str, float]:
     return {k: 100.0 * float(v.mean()) for k, v in shares.items()}
 
 
+def unseen_failure_share(results: Sequence[RunResult]) -> float:
+    """% of the robots of ``results`` that fell or stalled in a pit at a feature they could not see."""
+    sites = [site for r in results for site in r.failure_site]
+    return 100.0 * sum(site == "unseen" for site in sites) / max(len(sites), 1)
+
+
 def outcomes_markdown(results: Sequence[RunResult], envs: Sequence[str], settings: Sequence[str]) -> str:
     """How every episode ended, per environment and setting (robots of all seeds pooled), as Markdown."""
     lines = [
@@ -139,10 +145,13 @@ def outcomes_markdown(results: Sequence[RunResult], envs: Sequence[str], setting
         "",
         "Failures split into falls, stalls (upright, within `stall_distance` of the final position for the last"
         " `stall_window_s`: 0.25 m and 5 s by default) with a foot stuck in a pit (more than `pit_foot_depth`,"
-        " 0.1 m, below the pit-filled ground at the end) or elsewhere, and robots still moving at the end.",
+        " 0.1 m, below the pit-filled ground at the end) or elsewhere, and robots still moving at the end."
+        " The last column is the share of robots that fell or stalled in a pit within 0.6 m of a feature of"
+        " their lane they could not see (`eval/failure_sites.py`).",
         "",
-        "| Environment | Setting | Reached | Fell | Stalled, foot in a pit | Stalled elsewhere | Still moving |",
-        "|---|---|---|---|---|---|---|",
+        "| Environment | Setting | Reached | Fell | Stalled, foot in a pit | Stalled elsewhere | Still moving"
+        " | Failed at an unseen feature |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for env in envs:
         for s in settings:
@@ -150,7 +159,7 @@ def outcomes_markdown(results: Sequence[RunResult], envs: Sequence[str], setting
             if runs:
                 o = outcome_shares(runs)
                 cells = " | ".join(f"{o[k]:.0f}" for k in ("reached", "fell", "in_pit", "stalled", "moving"))
-                lines.append(f"| {env} | {s} | {cells} |")
+                lines.append(f"| {env} | {s} | {cells} | {unseen_failure_share(runs):.0f} |")
     return "\n".join(lines) + "\n"
 
 
@@ -169,7 +178,7 @@ def _run_record(r: RunResult) -> dict:
         "wall_s": round(r.wall_s, 2),
         "summary": r.summary,
         "robots": {k: v.tolist() for k, v in r.metrics.items()}
-        | {"lane": r.lanes.tolist(), "lane_features_visible": r.lane_visible},
+        | {"lane": r.lanes.tolist(), "lane_features_visible": r.lane_visible, "failure_site": r.failure_site},
     }
 
 

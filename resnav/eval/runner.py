@@ -20,6 +20,7 @@ from tqdm import tqdm
 from resnav.envs.loco_controller import SHIPPED_POLICY_DIR
 from resnav.envs.mdp.contacts import BASE_ID
 from resnav.eval.course_env import CourseEnv, EvalConfig, TestEnvSpec, course_env_cfg, load_course
+from resnav.eval.failure_sites import failure_sites
 from resnav.eval.metrics import MetricsConfig, Trajectories, robot_metrics, summarize
 from resnav.eval.settings import PLANNER, env_config, load_navigator, run_dir
 from resnav.navigators.base import Navigator
@@ -54,6 +55,7 @@ class RunResult:
     wall_s: float
     loco_policy: str = ""  # the locomotion policy the navigator commanded
     lane_visible: list[list[bool]] = field(default_factory=list)  # per robot: its lane's features, seen or not
+    failure_site: list[str | None] = field(default_factory=list)  # per robot: ``failure_sites.SITES`` or None
 
     @property
     def summary(self) -> dict[str, float]:
@@ -120,16 +122,18 @@ def run_one(
         hook = (lambda t: on_step(key, env, t)) if on_step else None
         traj = run_episode(env, navigator, planner_map=key.setting == PLANNER, on_step=hook)
     lanes, visible = env.lane.cpu().numpy(), env.visibility.visible.cpu().numpy()
+    metrics = robot_metrics(traj, metrics_cfg)
     return RunResult(
         key=key,
         source=source,
         traj=traj,
-        metrics=robot_metrics(traj, metrics_cfg),
+        metrics=metrics,
         lanes=lanes,
         visible=visible,
         wall_s=time.perf_counter() - start,
         loco_policy=env.cfg.loco_policy or str(SHIPPED_POLICY_DIR / "policy.pt"),
         lane_visible=[visible[i, course.lane_feature_ids(int(lane))].tolist() for i, lane in enumerate(lanes)],
+        failure_site=failure_sites(course, traj, metrics, lanes, visible),
     )
 
 
