@@ -17,7 +17,6 @@ import torch
 from tqdm import trange
 
 from resnav.envs.locomotion import LocomotionEnv, LocomotionEnvCfg
-from resnav.envs.mdp.commands import VelocityCommandCfg
 from resnav.eval.loco import eval_env_cfg
 from resnav.rl.presets import get_preset
 
@@ -27,15 +26,8 @@ def rim_start_env_cfg(num_envs: int = 64, seed: int = 0, level: int = 6, duratio
     on a pit's rim; one command per robot, planar speed in [0.5, 1.17] m/s, |wz| <= 0.5 rad/s."""
     recovery, _ = get_preset("loco", "recovery")
     nominal = eval_env_cfg(num_envs, seed, level, duration_s)
-    commands = VelocityCommandCfg(
-        lin_vel_x=(-1.0, 1.0),
-        lin_vel_y=(-0.6, 0.6),
-        ang_vel_z=(-0.5, 0.5),
-        heading_mode=False,
-        standing_share=0.0,
-        resample_time_s=duration_s + 1.0,
-        min_planar_speed=0.0,
-    )
+    # the tracking eval's commands (no heading mode, no standing robots), one per episode, gentler turns
+    commands = replace(nominal.commands, ang_vel_z=(-0.5, 0.5), resample_time_s=duration_s + 1.0)
     return replace(
         nominal,
         terrain=replace(recovery.terrain, seed=nominal.terrain.seed),

@@ -22,13 +22,12 @@ from resnav.navigators.base import Navigator
 from resnav.navigators.policy import PolicyNavigator
 from resnav.planner import RmpPlanner
 from resnav.rl.presets import PRESETS, get_preset
-from resnav.rl.runner import latest_checkpoint
+from resnav.rl.runner import PAIRED_LOCO_POLICY, latest_checkpoint
 
 PLANNER = "planner"
 LEARNED = tuple(PRESETS["nav"])  # ours, oracle, nopro, noext, nomem, noreg, tiny
 SETTINGS = (*LEARNED, PLANNER)
 CHECKPOINT_ROOT = Path(__file__).resolve().parents[2] / "checkpoints" / "navigation"
-PAIRED_LOCO_POLICY = "loco_policy.pt"  # in a checkpoint folder: the locomotion policy it was trained on
 TABLE_SETTINGS = ("oracle", "ours", PLANNER)  # Table I's columns
 ABLATION_SETTINGS = ("ours", "nopro", "noext", "nomem", "noreg")
 

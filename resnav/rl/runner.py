@@ -12,6 +12,7 @@ import yaml
 from rsl_rl.runners import OnPolicyRunner
 
 _CHECKPOINT = re.compile(r"model_(\d+)\.pt$")
+PAIRED_LOCO_POLICY = "loco_policy.pt"  # in a nav checkpoint folder: the locomotion policy it was trained on
 
 
 class ResnavRunner(OnPolicyRunner):

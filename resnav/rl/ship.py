@@ -19,9 +19,8 @@ from pathlib import Path
 
 from resnav.envs.loco_controller import SHIPPED_POLICY_DIR, export_policy
 from resnav.envs.locomotion import LocomotionEnv
-from resnav.eval.settings import PAIRED_LOCO_POLICY
 from resnav.rl.presets import get_preset
-from resnav.rl.runner import latest_checkpoint, recorded_loco_policy
+from resnav.rl.runner import PAIRED_LOCO_POLICY, latest_checkpoint, recorded_loco_policy
 
 
 def ship_locomotion(
