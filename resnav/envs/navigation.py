@@ -39,6 +39,7 @@ from resnav.envs.mdp import terminations as term
 from resnav.envs.mdp.nav_commands import NavigationGoal, NavigationGoalCfg
 from resnav.envs.mdp.nav_curriculum import ReachCurriculum
 from resnav.envs.mdp.nav_events import randomize_base_collision
+from resnav.envs.mdp.pit_starts import PitEdgeStarts, PitStartCfg
 from resnav.navigators.base import NavBatch
 from resnav.robot import DEFAULT_JOINT_POS, STAND_BASE_HEIGHT, RobotConfig
 from resnav.sim import MujocoCpuBackend, PhysicsConfig, build_world
@@ -170,6 +171,7 @@ class NavigationEnvCfg:
     frictions: tuple[float, ...] = (0.5, 0.75, 1.0, 1.25)
     added_base_masses: tuple[float, ...] = (-5.0, 0.0, 5.0)
     randomize_base_collision: bool = True  # a random base-box footprint per physics variant (paper IV-D)
+    pit_starts: PitStartCfg = field(default_factory=PitStartCfg)  # recovery starts on unseen pit rims (off: share 0)
     nthread: int | None = None  # MuJoCo rollout threads (default: one per core)
     # torch intra-op threads: the batched MuJoCo rollout owns the cores, and torch's own pool
     # fighting it made a step 5x slower on 2 cores (benchmarks/bench_nav_env.py); None: leave as is
@@ -192,6 +194,7 @@ class NavigationEnv(VecEnv):
         n, dev = self.num_envs, self.device
 
         # Terrain, physics, perception.
+        self.pit_starts: PitEdgeStarts | None = None  # set by the training terrain's ``_build_terrain``
         terrain, layers = self._build_terrain()
         self.terrain, self.terrain_layers = terrain, layers
         model = build_world(terrain=terrain.true, robot=cfg.robot, physics=cfg.physics)
@@ -236,6 +239,8 @@ class NavigationEnv(VecEnv):
         self.mean_tracking_error = torch.zeros(n, device=dev)
         self.unstable_in_step = torch.zeros(n, dtype=torch.bool, device=dev)
         self.terminated = torch.zeros(n, dtype=torch.bool, device=dev)
+        self.started_on_rim = torch.zeros(n, dtype=torch.bool, device=dev)
+        self.rim_pit = torch.zeros(n, dtype=torch.long, device=dev)  # the pit of a rim start (its feature id)
         self.episode_length_buf = torch.zeros(n, dtype=torch.long, device=dev)
         self.state = self.sim.state
         self.loco = LocomotionController(self, cfg.loco_policy)
@@ -360,16 +365,25 @@ class NavigationEnv(VecEnv):
         t, dev = self.training_terrain, self.device
         self.spawn_points = torch.as_tensor(t.spawn_points, dtype=torch.float32, device=dev)
         self.target_points = torch.as_tensor(t.target_points, dtype=torch.float32, device=dev)
+        if self.cfg.pit_starts.share > 0:
+            self.pit_starts = PitEdgeStarts(t, self.cfg.pit_starts, self.cfg.seed, dev)
         return t.terrain, t.layers
 
     def _draw_spawn(self, env_ids: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Spawn ground points [n, 3] and base yaws [n] of ``env_ids``: a random point of each env's
-        curriculum tile, facing a random way."""
+        curriculum tile, facing a random way; with ``pit_starts``, a share of those on pit tiles starts
+        on a pit's rim instead (``started_on_rim``, ``rim_pit``)."""
         n = len(env_ids)
         levels, types = self.curriculum.levels[env_ids], self.curriculum.types[env_ids]
         choice = torch.randint(0, self.spawn_points.shape[2], (n,), generator=self.gen, device=self.device)
         yaw = (2 * torch.rand(n, generator=self.gen, device=self.device) - 1) * math.pi
-        return self.spawn_points[levels, types, choice], yaw
+        spawn = self.spawn_points[levels, types, choice]
+        if self.pit_starts is not None:
+            on_rim, rim, pit = self.pit_starts.draw(levels, types, self.gen)
+            spawn = torch.where(on_rim[:, None], rim, spawn)
+            self.started_on_rim[env_ids] = on_rim
+            self.rim_pit[env_ids] = pit
+        return spawn, yaw
 
     def _draw_goal(self, env_ids: torch.Tensor, spawn: torch.Tensor) -> None:
         """Target, speed limit and episode length of ``env_ids`` (spawned at ``spawn`` [n, 3])."""
@@ -406,12 +420,17 @@ class NavigationEnv(VecEnv):
     def _end_episodes(self, env_ids: torch.Tensor) -> dict[str, float]:
         distance = nav_rew.target_distance(self)[env_ids]
         reached = (distance < self.cfg.success_radius) & ~self.terminated[env_ids]
-        self.curriculum.update_reached(env_ids, reached)
+        rim = self.started_on_rim[env_ids]
+        # a rim start says little about the tile's difficulty: it neither promotes nor demotes
+        self.curriculum.update_reached(env_ids[~rim], reached[~rim])
         log = self.rewards.reset(env_ids, self.episode_length_buf[env_ids].float() * self.step_dt)
         log["Curriculum/terrain_level"] = float(self.curriculum.levels.float().mean())
         log["Episode/success"] = float(reached.float().mean())
         log["Episode/final_distance"] = float(distance.mean())
         log["Episode_Termination/fall"] = float(self.terminated[env_ids].float().mean())
+        if rim.any():
+            log["Episode/success_after_rim_start"] = float(reached[rim].float().mean())
+            log["Episode_Termination/fall_after_rim_start"] = float(self.terminated[env_ids][rim].float().mean())
         return log
 
     def _reset_envs(self, env_ids: torch.Tensor) -> None:
@@ -425,6 +444,9 @@ class NavigationEnv(VecEnv):
         self.sim.assign_model_variant(env_ids, variant)
         self.state = self.sim.state
         self.visibility.resample(env_ids, self.cfg.visibility)
+        rim = env_ids[self.started_on_rim[env_ids]]
+        if len(rim):
+            self.visibility.visible[rim, self.rim_pit[rim]] = False  # the pit it starts at is unseen
         self._draw_goal(env_ids, spawn)
         self.episode_length_buf[env_ids] = 0
         self.actions[env_ids] = 0.0

@@ -21,6 +21,7 @@ from functools import cache
 import torch
 
 from resnav.envs.mdp.nav_commands import NavigationGoalCfg
+from resnav.envs.mdp.pit_starts import PitStartCfg
 from resnav.envs.navigation import NavigationEnv, NavigationEnvCfg
 from resnav.terrain import CourseConfig, Terrain, TestCourse, TraversabilityLayers, build_course
 from resnav.terrain.config import CourseKind
@@ -98,6 +99,7 @@ def course_env_cfg(base: NavigationEnvCfg, spec: TestEnvSpec, seed: int, cfg: Ev
         frictions=(1.0,),
         added_base_masses=(0.0,),
         randomize_base_collision=False,
+        pit_starts=PitStartCfg(),  # robots start at the lane's start, not on a rim
         loco_policy=cfg.loco_policy if cfg.loco_policy is not None else base.loco_policy,
         nthread=cfg.nthread,
     )

@@ -19,6 +19,7 @@ from tqdm import tqdm
 
 from resnav.envs.loco_controller import SHIPPED_POLICY_DIR
 from resnav.envs.mdp.contacts import BASE_ID
+from resnav.envs.mdp.nav_rewards import deepest_foot
 from resnav.eval.course_env import CourseEnv, EvalConfig, TestEnvSpec, course_env_cfg, load_course
 from resnav.eval.failure_sites import failure_sites
 from resnav.eval.metrics import MetricsConfig, Trajectories, robot_metrics, summarize
@@ -60,12 +61,6 @@ class RunResult:
     @property
     def summary(self) -> dict[str, float]:
         return summarize(self.metrics)
-
-
-def deepest_foot(env: CourseEnv) -> torch.Tensor:
-    """[N] depth of each robot's lowest foot below the ground with pits filled [m] (positive in a pit)."""
-    feet = env.state.foot_pos_w
-    return (env.base_ground(feet[..., :2]) - feet[..., 2]).amax(dim=1)
 
 
 @torch.inference_mode()

@@ -7,6 +7,7 @@ from dataclasses import replace
 
 from resnav.envs.locomotion import LocomotionEnvCfg, default_terminations
 from resnav.envs.managers import DoneTerm, RewTerm
+from resnav.envs.mdp import nav_rewards as nav_rew
 from resnav.envs.mdp import rewards as rew
 from resnav.envs.mdp import terminations as term
 from resnav.envs.mdp.commands import VelocityCommandCfg
@@ -145,8 +146,14 @@ def nav_ppo_cfg(memory: bool = True, latent_loss_coef: float = 1.0, steps: int =
 
 
 def nav_ours() -> tuple[NavigationEnvCfg, dict]:
-    """Ours: all observations, LSTM memory, latent regularization; 50 % of features visible."""
-    return NavigationEnvCfg(num_envs=512, visibility=0.5), nav_ppo_cfg()
+    """Ours: all observations, LSTM memory, latent regularization; 50 % of features visible.
+
+    Recovery practice (added at iteration 360 of the shipped run): a quarter of the resets on pit
+    tiles start on the rim of an unseen pit, and a foot hanging in a pit costs 5 per metre and second.
+    """
+    env = NavigationEnvCfg(num_envs=512, visibility=0.5, pit_starts=PitStartCfg(share=0.25))
+    env.rewards["foot_in_pit"] = RewTerm(nav_rew.foot_in_pit, -5.0)
+    return env, nav_ppo_cfg()
 
 
 def nav_oracle() -> tuple[NavigationEnvCfg, dict]:
