@@ -8,6 +8,7 @@ import pytest
 import torch
 
 from resnav.envs.loco_controller import SHIPPED_POLICY_DIR
+from resnav.envs.managers import DoneTerm
 from resnav.envs.mdp.nav_commands import NavigationGoalCfg
 from resnav.envs.navigation import NavigationEnv, NavigationEnvCfg
 from resnav.terrain import TerrainConfig
@@ -83,7 +84,23 @@ def test_auto_reset_logs_every_reward_term(env: NavigationEnv) -> None:
     for name in env.rewards.cfgs:
         assert f"Episode_Reward/{name}" in logs
     assert "Episode/success" in logs and "Curriculum/terrain_level" in logs
+    for name in env.cfg.terminations:
+        assert f"Episode_Termination/{name}" in logs
     assert (env.time_left > 0).all()
+
+
+def test_terminations_are_config_terms(env: NavigationEnv) -> None:
+    """The env ends episodes where its configured terms fire, and logs which term ended them."""
+    standing = env.cfg.terminations
+    try:
+        env.cfg.terminations = {"left_half": DoneTerm(lambda e: torch.arange(e.num_envs) < e.num_envs // 2)}
+        _, _, dones, extras = env.step(torch.zeros(env.num_envs, 3))
+    finally:
+        env.cfg.terminations = standing
+    half = torch.arange(env.num_envs) < env.num_envs // 2
+    assert dones[half].all() and env.terminated[half].all() and not env.terminated[~half].any()
+    # shared among all episodes that ended (some of the other half may have timed out)
+    assert extras["log"]["Episode_Termination/left_half"] == float(half[dones].float().mean())
 
 
 def test_nav_batch(env: NavigationEnv) -> None:

@@ -30,7 +30,7 @@ from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
 from resnav.envs.loco_controller import LocomotionController
-from resnav.envs.managers import ObservationGroup, ObsTerm, RewardManager, RewTerm
+from resnav.envs.managers import DoneTerm, ObservationGroup, ObsTerm, RewardManager, RewTerm
 from resnav.envs.mdp import nav_observations as nav_obs
 from resnav.envs.mdp import nav_rewards as nav_rew
 from resnav.envs.mdp import nav_terminations as nav_term
@@ -141,6 +141,16 @@ def navigation_rewards() -> dict[str, RewTerm]:
     }
 
 
+def navigation_terminations() -> dict[str, DoneTerm]:
+    """Falls only (``nav_terminations``' module doc): collisions do not end an episode."""
+    return {
+        "bad_orientation": DoneTerm(term.bad_orientation),
+        "base_below_ground": DoneTerm(term.base_below_ground),
+        "physics_unstable": DoneTerm(nav_term.physics_unstable),
+        "out_of_terrain": DoneTerm(term.out_of_terrain),
+    }
+
+
 @dataclass
 class NavigationEnvCfg:
     num_envs: int = 256
@@ -161,6 +171,7 @@ class NavigationEnvCfg:
     actor_groups: tuple[str, ...] = ACTOR_GROUPS
     critic_groups: tuple[str, ...] = CRITIC_GROUPS
     rewards: dict[str, RewTerm] = field(default_factory=navigation_rewards)
+    terminations: dict[str, DoneTerm] = field(default_factory=navigation_terminations)
     visibility: float = 0.5  # share of features the robot perceives (per episode draw)
     visibility_exact: bool = False  # exactly round(visibility * n) features visible (else each with p = visibility)
     visibility_per_group: bool = False  # count the exact share within each feature group (a course lane)
@@ -239,6 +250,7 @@ class NavigationEnv(VecEnv):
         self.mean_tracking_error = torch.zeros(n, device=dev)
         self.unstable_in_step = torch.zeros(n, dtype=torch.bool, device=dev)
         self.terminated = torch.zeros(n, dtype=torch.bool, device=dev)
+        self.termination_reasons: dict[str, torch.Tensor] = {}  # per term, where it fired in the last step
         self.started_on_rim = torch.zeros(n, dtype=torch.bool, device=dev)
         self.rim_pit = torch.zeros(n, dtype=torch.long, device=dev)  # the pit of a rim start (its feature id)
         self.episode_length_buf = torch.zeros(n, dtype=torch.long, device=dev)
@@ -302,12 +314,10 @@ class NavigationEnv(VecEnv):
         self.mean_tracking_error /= self.cfg.nav_decimation
         self.episode_length_buf += 1
 
-        self.terminated = (
-            term.bad_orientation(self)
-            | term.base_below_ground(self)
-            | nav_term.physics_unstable(self)
-            | term.out_of_terrain(self)
-        )
+        self.termination_reasons = {k: t.func(self, **t.params) for k, t in self.cfg.terminations.items()}
+        self.terminated = torch.zeros_like(self.terminated)
+        for fired in self.termination_reasons.values():
+            self.terminated |= fired
         rewards = self.rewards.compute(self)
         dones = self.terminated | (self.episode_length_buf >= self.goal.episode_steps)
         self.extras = {"time_outs": torch.zeros_like(dones), "log": {}}
@@ -428,6 +438,8 @@ class NavigationEnv(VecEnv):
         log["Episode/success"] = float(reached.float().mean())
         log["Episode/final_distance"] = float(distance.mean())
         log["Episode_Termination/fall"] = float(self.terminated[env_ids].float().mean())
+        for name, fired in self.termination_reasons.items():
+            log[f"Episode_Termination/{name}"] = float(fired[env_ids].float().mean())
         if rim.any():
             log["Episode/success_after_rim_start"] = float(reached[rim].float().mean())
             log["Episode_Termination/fall_after_rim_start"] = float(self.terminated[env_ids][rim].float().mean())
