@@ -56,6 +56,7 @@ def test_metrics_of_hand_made_trajectories() -> None:
     np.testing.assert_array_equal(m["fell"], [False, False, True, True])
     np.testing.assert_array_equal(m["stalled"], [False, True, False, False])  # 1 stood 3 m short all along
     np.testing.assert_array_equal(m["in_pit"], [False, True, False, False])  # 2 is in a pit too, but fell
+    np.testing.assert_array_equal(m["misstep"], [False, True, True, False])  # feet 0.3 m down at the end
     s = summarize(m)
     assert s["success"] == pytest.approx(0.5)
     assert s["collisions"] == pytest.approx(1.25)
@@ -93,6 +94,25 @@ def test_stuck_in_pit_needs_a_stall_and_a_foot_below_the_ground_at_the_end() -> 
     traj = Trajectories(pos, np.zeros((steps + 1, n)), flags, flags, np.full((n, 2), 20.0), dt, depth)
     np.testing.assert_array_equal(stuck_in_pit(traj, MetricsConfig()), [True, False, False, False])
     np.testing.assert_array_equal(stuck_in_pit(traj, MetricsConfig(pit_foot_depth=0.04)), [True, True, False, False])
+
+
+def test_a_misstep_counts_only_before_the_target_is_reached() -> None:
+    """Three robots walking 0.5 m/s to a target 2 m ahead: a foot 0.3 m down at 1 s (then recovered),
+    the same after arriving (at 5 s), and a foot only 0.05 m down."""
+    steps, n, dt = 100, 3, 0.1
+    x = np.repeat(np.minimum(np.arange(steps + 1) * dt * 0.5, 2.0)[:, None], n, axis=1)
+    pos = np.stack([x, np.zeros_like(x)], axis=-1)
+    depth = np.zeros((steps, n))
+    depth[10:13, 0] = 0.3
+    depth[50:53, 1] = 0.3
+    depth[10:13, 2] = 0.05
+    flags = np.zeros((steps, n), bool)
+    traj = Trajectories(pos, np.zeros((steps + 1, n)), flags, flags, np.tile([2.0, 0.0], (n, 1)), dt, depth)
+    m = robot_metrics(traj)
+    np.testing.assert_array_equal(m["success"], [True, True, True])
+    np.testing.assert_array_equal(m["misstep"], [True, False, False])
+    shallow = robot_metrics(traj, MetricsConfig(pit_foot_depth=0.04))
+    np.testing.assert_array_equal(shallow["misstep"], [True, False, True])
 
 
 def test_radius_is_strict_and_configurable() -> None:

@@ -97,9 +97,12 @@ def test_eval_writes_every_file_and_refuses_old_results(
     ]
     assert len(outcome_rows) == 4, "expected the tiny rows of 'All settings' and of the outcomes table"
     for row in outcome_rows[-2:]:  # the outcomes table comes last; its five shares cover every robot
-        *shares, unseen = (float(c) for c in row.strip("|").split("|")[2:])
+        cells = [c.strip() for c in row.strip("|").split("|")[2:]]
+        *shares, unseen, misstep = (float(c) for c in cells[:-1])
         assert len(shares) == 5 and sum(shares) == pytest.approx(100.0, abs=1.5), row
         assert unseen <= shares[1] + shares[2] + 0.5, row  # a part of the falls and pit stalls
+        # recovered after a misstep: a share of the misstepped robots, none of whom reached without one
+        assert (cells[-1] == "–") == (misstep == 0) and (cells[-1] == "–" or 0 <= float(cells[-1]) <= 100), row
     with pytest.raises(SystemExit, match="not empty"):
         main([*args, "--out", str(out)])
 

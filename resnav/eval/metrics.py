@@ -13,7 +13,9 @@ Beyond the paper, each failure is split by how it ended: **fell**, or **stalled*
 within ``stall_distance`` of its final position for the last ``stall_window_s``: stuck at a pit's
 edge or against an obstacle, or standing still), or neither (still moving when the time ran out).
 A stalled robot is **stuck in a pit** if a foot ends the episode more than ``pit_foot_depth``
-below the ground with the pits filled: the locomotion policy did not pull it out.
+below the ground with the pits filled: the locomotion policy did not pull it out. A robot
+**misstepped** if a foot went that deep before it reached its target: the misstep a resilient
+navigator has to recover from (robots that reached the target after one recovered).
 
 Arrays are numpy; a step index ``t`` in [0, T) is the navigation step that ends at time
 ``(t + 1) * dt``.
@@ -129,9 +131,18 @@ def stuck_in_pit(traj: Trajectories, cfg: MetricsConfig) -> np.ndarray:
     return stuck & (traj.foot_depth[-1] > cfg.pit_foot_depth)
 
 
+def misstepped(traj: Trajectories, cfg: MetricsConfig) -> np.ndarray:
+    """Bool [N]: a foot went more than ``cfg.pit_foot_depth`` below the pit-filled ground before the
+    robot first reached its target (at any step if it never did)."""
+    arrived = first_arrival(traj, cfg.radius)
+    until = np.where(arrived == NEVER, traj.num_steps, arrived)
+    before = np.arange(traj.num_steps)[:, None] < until[None]
+    return ((traj.foot_depth > cfg.pit_foot_depth) & before).any(axis=0)
+
+
 def robot_metrics(traj: Trajectories, cfg: MetricsConfig | None = None) -> dict[str, np.ndarray]:
-    """Per-robot ``success``, ``collisions``, ``time``, ``fell`` (any fall in the episode), ``stalled``
-    and ``in_pit`` (stalled with a foot stuck in a pit)."""
+    """Per-robot ``success``, ``collisions``, ``time``, ``fell`` (any fall in the episode), ``stalled``,
+    ``in_pit`` (stalled with a foot stuck in a pit) and ``misstep`` (a foot in a pit on the way)."""
     cfg = cfg or MetricsConfig()
     return {
         "success": success(traj, cfg.radius),
@@ -140,9 +151,11 @@ def robot_metrics(traj: Trajectories, cfg: MetricsConfig | None = None) -> dict[
         "fell": first_fall(traj) != NEVER,
         "stalled": stalled(traj, cfg.radius, cfg.stall_window_s, cfg.stall_distance),
         "in_pit": stuck_in_pit(traj, cfg),
+        "misstep": misstepped(traj, cfg),
     }
 
 
 def summarize(metrics: dict[str, np.ndarray]) -> dict[str, float]:
-    """Means over robots: success rate, mean base collisions, mean time cost, fall, stall and in-pit rates."""
+    """Means over robots: success rate, mean base collisions, mean time cost, fall, stall, in-pit and
+    misstep rates."""
     return {k: float(np.mean(v)) for k, v in metrics.items()}

@@ -37,9 +37,10 @@ RUN_COLUMNS = (
     "fall_rate",
     "stall_rate",
     "in_pit_rate",
+    "misstep_rate",
     "source",
 )
-ROBOT_METRICS = ("success", "collisions", "time", "fell", "stalled", "in_pit")  # the order of both CSVs
+ROBOT_METRICS = ("success", "collisions", "time", "fell", "stalled", "in_pit", "misstep")  # the order of both CSVs
 ROBOT_COLUMNS = ("setting", "seed", "env", "robot", "lane", *ROBOT_METRICS)
 
 
@@ -138,6 +139,13 @@ def unseen_failure_share(results: Sequence[RunResult]) -> float:
     return 100.0 * sum(site == "unseen" for site in sites) / max(len(sites), 1)
 
 
+def recovered_share(results: Sequence[RunResult]) -> float | None:
+    """% of the misstepped robots of ``results`` that still reached the target (None: none misstepped)."""
+    misstep = np.concatenate([r.metrics["misstep"] for r in results])
+    reached = np.concatenate([r.metrics["success"] for r in results])
+    return 100.0 * float(reached[misstep].mean()) if misstep.any() else None
+
+
 def outcomes_markdown(results: Sequence[RunResult], envs: Sequence[str], settings: Sequence[str]) -> str:
     """How every episode ended, per environment and setting (robots of all seeds pooled), as Markdown."""
     lines = [
@@ -147,11 +155,13 @@ def outcomes_markdown(results: Sequence[RunResult], envs: Sequence[str], setting
         " `stall_window_s`: 0.25 m and 5 s by default) with a foot stuck in a pit (more than `pit_foot_depth`,"
         " 0.1 m, below the pit-filled ground at the end) or elsewhere, and robots still moving at the end."
         " The last column is the share of robots that fell or stalled in a pit within 0.6 m of a feature of"
-        " their lane they could not see (`eval/failure_sites.py`).",
+        " their lane they could not see (`eval/failure_sites.py`). A robot misstepped if a foot went more than"
+        " `pit_foot_depth` below the pit-filled ground before it reached its target; the last two columns are"
+        " the share that did, and how many of those still reached the target.",
         "",
         "| Environment | Setting | Reached | Fell | Stalled, foot in a pit | Stalled elsewhere | Still moving"
-        " | Failed at an unseen feature |",
-        "|---|---|---|---|---|---|---|---|",
+        " | Failed at an unseen feature | Misstepped | Reached after a misstep |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for env in envs:
         for s in settings:
@@ -159,7 +169,10 @@ def outcomes_markdown(results: Sequence[RunResult], envs: Sequence[str], setting
             if runs:
                 o = outcome_shares(runs)
                 cells = " | ".join(f"{o[k]:.0f}" for k in ("reached", "fell", "in_pit", "stalled", "moving"))
-                lines.append(f"| {env} | {s} | {cells} | {unseen_failure_share(runs):.0f} |")
+                recovered = recovered_share(runs)
+                misstep = 100.0 * float(np.concatenate([r.metrics["misstep"] for r in runs]).mean())
+                after = "–" if recovered is None else f"{recovered:.0f}"
+                lines.append(f"| {env} | {s} | {cells} | {unseen_failure_share(runs):.0f} | {misstep:.0f} | {after} |")
     return "\n".join(lines) + "\n"
 
 

@@ -23,7 +23,16 @@ from resnav.eval.settings import LEARNED
 from resnav.rl.runner import checkpoints_in, recorded_loco_policy
 
 TEST_COURSE_SEED = 0
-SELECTION_COLUMNS = ("iteration", "env", "success_rate", "fall_rate", "in_pit_rate", "stall_rate", "time_mean")
+SELECTION_COLUMNS = (
+    "iteration",
+    "env",
+    "success_rate",
+    "fall_rate",
+    "in_pit_rate",
+    "stall_rate",
+    "misstep_rate",
+    "time_mean",
+)
 
 
 def check_request(run_dir: Path, setting: str, course_seed: int, first: int, every: int) -> list[tuple[int, Path]]:
@@ -62,6 +71,7 @@ def validation_rows(
                 "fall_rate": s["fell"],
                 "in_pit_rate": s["in_pit"],
                 "stall_rate": s["stalled"],
+                "misstep_rate": s["misstep"],
                 "time_mean": s["time"],
             }
         )
