@@ -58,7 +58,11 @@ def _train(args: argparse.Namespace) -> int:
 def _eval_loco(args: argparse.Namespace) -> int:
     from resnav.eval.loco import main as eval_loco_main
 
-    return eval_loco_main(args.checkpoint, args.envs, args.seed, args.level, args.json, args.rim_starts)
+    if args.rim_command != "random" and not args.rim_starts:
+        raise SystemExit("--rim-command: only with --rim-starts")
+    return eval_loco_main(
+        args.checkpoint, args.envs, args.seed, args.level, args.json, args.rim_starts, args.rim_command
+    )
 
 
 def _eval_nav(args: argparse.Namespace) -> int:
@@ -211,6 +215,12 @@ def build_parser() -> argparse.ArgumentParser:
     eval_loco.add_argument("--level", type=int, default=None, help="terrain row 0-9 (default 5; rim starts 6)")
     eval_loco.add_argument(
         "--rim-starts", action="store_true", help="recovery from the rim of an unseen pit instead of tracking"
+    )
+    eval_loco.add_argument(
+        "--rim-command",
+        choices=("random", "away", "toward"),
+        default="random",
+        help="rim starts: command direction (away from / toward the pit, or random)",
     )
     eval_loco.add_argument("--json", action="store_true", help="print one JSON object")
     eval_loco.set_defaults(func=_eval_loco)

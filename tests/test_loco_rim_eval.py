@@ -9,8 +9,10 @@ import pytest
 import torch
 
 from resnav.envs.loco_controller import SHIPPED_POLICY_DIR
-from resnav.eval.loco_rim_starts import evaluate_rim_starts, rim_start_env_cfg
+from resnav.envs.locomotion import LocomotionEnv
+from resnav.eval.loco_rim_starts import _point_commands, away_from_pit, evaluate_rim_starts, rim_start_env_cfg
 from resnav.terrain.config import Ramp
+from resnav.utils.rotations import yaw_from_quat
 
 
 def small_cfg(pits: Ramp | None = None):
@@ -48,3 +50,31 @@ def test_a_robot_that_does_not_walk_never_walks_away(tmp_path: Path) -> None:
 def test_a_terrain_without_pits_is_refused() -> None:
     with pytest.raises(ValueError, match="no env started on a pit rim"):
         evaluate_rim_starts(SHIPPED_POLICY_DIR / "policy.pt", small_cfg(Ramp(0, 0)), duration_s=0.1, progress=False)
+
+
+def test_pointed_commands_lead_away_from_the_pit_in_the_world_frame() -> None:
+    env = LocomotionEnv(small_cfg(), verbose=False)
+    rim = env.started_on_rim
+    away = away_from_pit(env)
+    assert torch.allclose(away[rim].norm(dim=1), torch.ones(int(rim.sum()))) and (away[~rim] == 0).all()
+    features = env.training_terrain.terrain.features
+    for i in torch.nonzero(rim).flatten().tolist():  # start = pit centre + a positive multiple of the direction
+        shape = features[int(env.rim_pit[i]) - 1].shape
+        offset = env.spawn_xy[i] - torch.tensor([shape.cx, shape.cy])
+        assert float(offset @ away[i]) == pytest.approx(float(offset.norm()), rel=1e-4)
+    before = env.command.value.clone()
+    with torch.inference_mode():
+        _point_commands(env, away, torch.full((env.num_envs,), 0.8), rim)
+        yaw = yaw_from_quat(env.state.base_quat_w)
+    c, s = torch.cos(yaw), torch.sin(yaw)
+    vx, vy = env.command.value[:, 0], env.command.value[:, 1]
+    world = torch.stack([c * vx - s * vy, s * vx + c * vy], dim=1)
+    assert torch.allclose(world[rim], 0.8 * away[rim], atol=1e-5) and (env.command.value[rim, 2] == 0).all()
+    assert torch.equal(env.command.value[~rim], before[~rim]), "robots off the rims keep their commands"
+
+
+def test_the_command_direction_is_recorded_and_checked() -> None:
+    policy = SHIPPED_POLICY_DIR / "policy.pt"
+    assert evaluate_rim_starts(policy, small_cfg(), duration_s=0.2, progress=False, command="away")["command"] == "away"
+    with pytest.raises(ValueError, match="unknown rim-start command 'sideways'"):
+        evaluate_rim_starts(policy, small_cfg(), duration_s=0.1, progress=False, command="sideways")

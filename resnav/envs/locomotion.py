@@ -163,6 +163,7 @@ class LocomotionEnv(VecEnv):
         if cfg.pit_starts.share > 0:
             self.pit_starts = PitEdgeStarts(self.training_terrain, cfg.pit_starts, cfg.seed, self.device)
         self.started_on_rim = torch.zeros(self.num_envs, dtype=torch.bool, device=self.device)
+        self.rim_pit = torch.zeros(self.num_envs, dtype=torch.long, device=self.device)  # its pit (feature id)
 
         # Buffers read by the MDP terms.
         self.default_joint_pos = torch.tensor(DEFAULT_JOINT_POS, dtype=torch.float32, device=self.device)
@@ -264,6 +265,8 @@ class LocomotionEnv(VecEnv):
         if on_rim.any():
             self.visibility.visible[env_ids[on_rim], pit[on_rim]] = False  # the pit it stands at is unseen
         self.started_on_rim[env_ids] = on_rim
+        if self.pit_starts is not None:
+            self.rim_pit[env_ids] = pit
         self.command.resample(env_ids)
         self.spawn_xy[env_ids] = spawn[:, :2]
         self.commanded_distance[env_ids] = 0.0

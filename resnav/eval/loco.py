@@ -101,8 +101,10 @@ def main(
     level: int | None = None,
     as_json: bool = False,
     rim_starts: bool = False,
+    rim_command: str = "random",
 ) -> int:
-    """Velocity tracking (row 5 by default) or, with ``rim_starts``, recovery from pit rims (row 6)."""
+    """Velocity tracking (row 5 by default) or, with ``rim_starts``, recovery from pit rims (row 6),
+    commanded in a random direction or away from / toward the pit (``rim_command``)."""
     path = Path(checkpoint) if checkpoint else SHIPPED_POLICY_DIR / "policy.pt"
     if not path.exists():
         raise SystemExit(f"no locomotion policy at {path}; train one (`resnav train loco`) or pass --checkpoint")
@@ -110,7 +112,7 @@ def main(
         from resnav.eval.loco_rim_starts import evaluate_rim_starts, rim_start_env_cfg
 
         cfg = rim_start_env_cfg(num_envs, seed, 6 if level is None else level)
-        result = evaluate_rim_starts(path, cfg, progress=not as_json)
+        result = evaluate_rim_starts(path, cfg, progress=not as_json, command=rim_command)
     else:
         result = evaluate(path, eval_env_cfg(num_envs, seed, 5 if level is None else level), progress=not as_json)
     if as_json:

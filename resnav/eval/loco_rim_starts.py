@@ -5,6 +5,10 @@ recovery-state initialisation), walks a commanded velocity of at least 0.5 m/s f
 and ends in one of three ways: it falls (the ``recovery`` terminations: base within 0.25 m of the
 pit-filled ground, base contact outside rim starts, tipping), it walks away (more than
 ``walk_away_m`` from its start), or it stays stuck at the pit.
+
+The command's direction is random, or (``command``) points every rim-start robot away from its
+pit's centre or toward it, fixed in the world and kept at the drawn speed, without turning: what
+a navigator that backs off after the misstep, or one that walks on, asks of the locomotion policy.
 """
 
 from __future__ import annotations
@@ -19,6 +23,9 @@ from tqdm import trange
 from resnav.envs.locomotion import LocomotionEnv, LocomotionEnvCfg
 from resnav.eval.loco import eval_env_cfg
 from resnav.rl.presets import get_preset
+from resnav.utils.rotations import yaw_from_quat
+
+RIM_COMMANDS = ("random", "away", "toward")  # the command's direction at a rim start
 
 
 def rim_start_env_cfg(num_envs: int = 64, seed: int = 0, level: int = 6, duration_s: float = 5.0) -> LocomotionEnvCfg:
@@ -45,11 +52,42 @@ def _slow_commands_raised(env: LocomotionEnv, min_speed: float = 0.5) -> None:
     env.command.value[:, :2] = torch.where(speed < min_speed, direction * min_speed, planar)
 
 
+def away_from_pit(env: LocomotionEnv) -> torch.Tensor:
+    """[N, 2] world-frame unit vectors from each rim-start robot's pit centre to its start (zeros elsewhere)."""
+    features = env.training_terrain.terrain.features
+    away = torch.zeros(env.num_envs, 2)
+    for i in torch.nonzero(env.started_on_rim).flatten().tolist():
+        shape = features[int(env.rim_pit[i]) - 1].shape
+        offset = env.spawn_xy[i] - torch.tensor([shape.cx, shape.cy], dtype=torch.float32)
+        away[i] = offset / offset.norm().clamp_min(1e-6)
+    return away
+
+
+def _point_commands(env: LocomotionEnv, direction_w: torch.Tensor, speed: torch.Tensor, envs: torch.Tensor) -> None:
+    """Commands of ``envs`` [N] (bool): ``speed`` [N] along world ``direction_w`` [N, 2], no turning."""
+    yaw = yaw_from_quat(env.state.base_quat_w)
+    c, s = torch.cos(yaw), torch.sin(yaw)
+    x, y = direction_w[:, 0], direction_w[:, 1]
+    planar_b = torch.stack([c * x + s * y, -s * x + c * y], dim=1) * speed[:, None]
+    value = env.command.value
+    value[:, :2] = torch.where(envs[:, None], planar_b, value[:, :2])
+    value[:, 2] = torch.where(envs, torch.zeros_like(value[:, 2]), value[:, 2])
+
+
 @torch.inference_mode()
 def evaluate_rim_starts(
-    policy_path: Path, cfg: LocomotionEnvCfg, duration_s: float = 5.0, walk_away_m: float = 1.0, progress: bool = True
+    policy_path: Path,
+    cfg: LocomotionEnvCfg,
+    duration_s: float = 5.0,
+    walk_away_m: float = 1.0,
+    progress: bool = True,
+    command: str = "random",
 ) -> dict:
-    """Roll out the first episode of every env for ``duration_s``; shares are over rim starts only."""
+    """Roll out the first episode of every env for ``duration_s``; shares are over rim starts only.
+
+    ``command``: one of ``RIM_COMMANDS`` (see the module doc)."""
+    if command not in RIM_COMMANDS:
+        raise ValueError(f"unknown rim-start command {command!r}; expected one of {RIM_COMMANDS}")
     torch.manual_seed(cfg.seed)
     policy = torch.jit.load(str(policy_path)).eval()
     env = LocomotionEnv(cfg, verbose=False)
@@ -57,11 +95,16 @@ def evaluate_rim_starts(
     if not rim.any():
         raise ValueError(f"no env started on a pit rim: terrain row {cfg.fixed_level} has no pit tiles")
     _slow_commands_raised(env)
+    pointed = command != "random"
+    direction = away_from_pit(env) * (1.0 if command == "away" else -1.0)
+    speed = env.command.value[:, :2].norm(dim=1)
     start = env.spawn_xy.clone()
     ended = torch.zeros(env.num_envs, dtype=torch.bool)
     fell = torch.zeros(env.num_envs, dtype=torch.bool)
     obs = env.get_observations()
     for _ in trange(math.ceil(duration_s / env.step_dt), desc="eval rim starts", disable=not progress):
+        if pointed:  # re-expressed each step, so the robot keeps its world direction as it turns
+            _point_commands(env, direction, speed, rim & ~ended)
         obs, _, dones, _ = env.step(policy(obs["actor"]))
         failed = torch.stack([v for k, v in env.termination_reasons.items() if k != "out_of_terrain"]).any(dim=0)
         fell |= dones & failed & ~ended
@@ -72,6 +115,7 @@ def evaluate_rim_starts(
     count = int(rim.sum())
     return {
         "rim_starts": count,
+        "command": command,
         "fall_rate": float(fell[rim].float().mean()),
         "walked_away_rate": float(walked[rim].float().mean()),
         "stuck_rate": float(stuck[rim].float().mean()),
