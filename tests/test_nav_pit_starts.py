@@ -12,7 +12,7 @@ import torch
 from resnav.envs.mdp import nav_rewards as r
 from resnav.envs.mdp.pit_starts import PitStartCfg
 from resnav.envs.navigation import NavigationEnv
-from resnav.rl.presets import get_preset
+from resnav.rl.presets import get_preset, nav_recovery_practice
 from resnav.terrain.config import Ramp
 from tests.test_nav_env import loco_policy
 
@@ -21,8 +21,8 @@ TOP_LEVEL = 2  # the top row of the small terrain: pits on every pit tile
 
 @pytest.fixture(scope="module")
 def env() -> NavigationEnv:
-    cfg, _ = get_preset("nav", "ours")
-    assert cfg.pit_starts.share > 0 and cfg.rewards["foot_in_pit"].weight < 0, "Ours practises recovery"
+    cfg = nav_recovery_practice(get_preset("nav", "ours")[0])
+    assert cfg.pit_starts.share > 0 and cfg.rewards["foot_in_pit"].weight < 0
     terrain = replace(cfg.terrain, num_rows=3, tile_size=4.0, pits=replace(cfg.terrain.pits, count=Ramp(2, 8)))
     cfg = replace(
         cfg,
@@ -76,6 +76,12 @@ def test_rim_starts_neither_promote_nor_demote_the_curriculum(env):
     rim = env.started_on_rim
     assert (env.curriculum.levels[rim] == 1).all() and (env.curriculum.levels[~rim] == 0).all()
     assert log["Episode_Termination/fall_after_rim_start"] == 1.0 and log["Episode/success_after_rim_start"] == 0.0
+
+
+def test_ours_trains_without_recovery_practice():
+    """The shipped recipe: no rim starts and no foot-in-pit term (the fine-tune with them was not shipped)."""
+    cfg, _ = get_preset("nav", "ours")
+    assert cfg.pit_starts.share == 0 and "foot_in_pit" not in cfg.rewards
 
 
 def test_foot_in_pit_reads_the_lowest_foot_below_the_filled_ground():

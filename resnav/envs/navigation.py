@@ -11,8 +11,9 @@ Step order (``step``):
     steps; after each, the acceleration / torque histories and the step's contact, power and
     tracking statistics are updated;
  3. episode clock, terminations (falls only), rewards (on the post-step state);
- 4. finished envs: curriculum (reached the target or not), reset (spawn, goal, visibility,
-    physics variant, locomotion controller);
+ 4. finished envs: curriculum (reached the target or not; rim starts leave it alone), reset
+    (spawn, on an unseen pit's rim for a share of pit-tile resets with ``pit_starts``; goal,
+    visibility, physics variant, locomotion controller);
  5. observation groups (reset envs observe their fresh state).
 
 Episode ends are true terminals: the policy observes the time left T - t, so a time-out is

@@ -148,12 +148,19 @@ def nav_ppo_cfg(memory: bool = True, latent_loss_coef: float = 1.0, steps: int =
 def nav_ours() -> tuple[NavigationEnvCfg, dict]:
     """Ours: all observations, LSTM memory, latent regularization; 50 % of features visible.
 
-    Recovery practice (added at iteration 360 of the shipped run): a quarter of the resets on pit
-    tiles start on the rim of an unseen pit, and a foot hanging in a pit costs 5 per metre and second.
+    The recovery practice of ``nav_recovery_practice`` is off: fine-tuning the shipped iteration 360
+    with it lowered validation Pits-50 (``checkpoints/navigation/ours/seed_0/TRAINING.md``).
     """
-    env = NavigationEnvCfg(num_envs=512, visibility=0.5, pit_starts=PitStartCfg(share=0.25))
-    env.rewards["foot_in_pit"] = RewTerm(nav_rew.foot_in_pit, -5.0)
-    return env, nav_ppo_cfg()
+    return NavigationEnvCfg(num_envs=512, visibility=0.5), nav_ppo_cfg()
+
+
+def nav_recovery_practice(
+    env: NavigationEnvCfg, rim_share: float = 0.25, foot_weight: float = -5.0
+) -> NavigationEnvCfg:
+    """``env`` with recovery practice: ``rim_share`` of the resets on pit tiles start on the rim of an
+    unseen pit, and a foot hanging in a pit costs ``-foot_weight`` per metre and second."""
+    rewards = {**env.rewards, "foot_in_pit": RewTerm(nav_rew.foot_in_pit, foot_weight)}
+    return replace(env, pit_starts=PitStartCfg(share=rim_share), rewards=rewards)
 
 
 def nav_oracle() -> tuple[NavigationEnvCfg, dict]:
