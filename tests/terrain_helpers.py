@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
-from resnav.terrain.config import CourseConfig, CourseKind, TerrainConfig, TraversabilityConfig
+from resnav.terrain.config import CourseConfig, CourseKind, Ramp, TerrainConfig, TraversabilityConfig
 from resnav.terrain.courses import TestCourse
 from resnav.terrain.features import Feature, stamp
 from resnav.terrain.grid import HeightGrid
@@ -13,6 +15,11 @@ from resnav.terrain.terrain import Terrain
 from resnav.terrain.traversability import TraversabilityLayers
 
 SMALL = TerrainConfig(num_rows=3, border=1.0, seed=3)
+
+
+def small_pit_terrain(terrain: TerrainConfig, pits: Ramp | None = None) -> TerrainConfig:
+    """``terrain`` cut to 3 rows of 4 m tiles with ``pits`` (default 2 to 8) pits per pit tile."""
+    return replace(terrain, num_rows=3, tile_size=4.0, pits=replace(terrain.pits, count=pits or Ramp(2, 8)))
 
 
 def flat_with(

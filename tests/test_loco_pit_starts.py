@@ -16,7 +16,7 @@ from resnav.envs.mdp.contacts import BASE_ID
 from resnav.envs.mdp.pit_starts import PitEdgeStarts, PitStartCfg
 from resnav.rl.presets import get_preset
 from resnav.robot import CONTACT_BODIES
-from resnav.terrain.config import Ramp
+from tests.terrain_helpers import small_pit_terrain
 
 LEVEL = 2  # the top row of the small terrain: pits on every pit tile
 
@@ -24,7 +24,7 @@ LEVEL = 2  # the top row of the small terrain: pits on every pit tile
 @pytest.fixture(scope="module")
 def env() -> LocomotionEnv:
     cfg, _ = get_preset("loco", "recovery")
-    terrain = replace(cfg.terrain, num_rows=3, tile_size=4.0, pits=replace(cfg.terrain.pits, count=Ramp(2, 8)))
+    terrain = small_pit_terrain(cfg.terrain)
     cfg = replace(
         cfg,
         num_envs=16,

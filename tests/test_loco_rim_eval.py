@@ -13,12 +13,12 @@ from resnav.envs.locomotion import LocomotionEnv
 from resnav.eval.loco_rim_starts import _point_commands, away_from_pit, evaluate_rim_starts, rim_start_env_cfg
 from resnav.terrain.config import Ramp
 from resnav.utils.rotations import yaw_from_quat
+from tests.terrain_helpers import small_pit_terrain
 
 
 def small_cfg(pits: Ramp | None = None):
-    pits = pits or Ramp(2, 8)
     cfg = rim_start_env_cfg(num_envs=16, seed=3, level=2)
-    terrain = replace(cfg.terrain, num_rows=3, tile_size=4.0, pits=replace(cfg.terrain.pits, count=pits))
+    terrain = small_pit_terrain(cfg.terrain, pits)
     return replace(cfg, terrain=terrain, nthread=2)
 
 

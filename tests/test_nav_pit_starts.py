@@ -13,7 +13,7 @@ from resnav.envs.mdp import nav_rewards as r
 from resnav.envs.mdp.pit_starts import PitStartCfg
 from resnav.envs.navigation import NavigationEnv
 from resnav.rl.presets import get_preset, nav_recovery_practice
-from resnav.terrain.config import Ramp
+from tests.terrain_helpers import small_pit_terrain
 from tests.test_nav_env import loco_policy
 
 TOP_LEVEL = 2  # the top row of the small terrain: pits on every pit tile
@@ -23,7 +23,7 @@ TOP_LEVEL = 2  # the top row of the small terrain: pits on every pit tile
 def env() -> NavigationEnv:
     cfg = nav_recovery_practice(get_preset("nav", "ours")[0])
     assert cfg.pit_starts.share > 0 and cfg.rewards["foot_in_pit"].weight < 0
-    terrain = replace(cfg.terrain, num_rows=3, tile_size=4.0, pits=replace(cfg.terrain.pits, count=Ramp(2, 8)))
+    terrain = small_pit_terrain(cfg.terrain)
     cfg = replace(
         cfg,
         num_envs=16,
