@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 import torch
 
+from resnav.cli import main
 from resnav.envs.loco_controller import SHIPPED_POLICY_DIR
 from resnav.envs.locomotion import LocomotionEnv
 from resnav.eval.loco_rim_starts import _point_commands, away_from_pit, evaluate_rim_starts, rim_start_env_cfg
@@ -78,3 +79,8 @@ def test_the_command_direction_is_recorded_and_checked() -> None:
     assert evaluate_rim_starts(policy, small_cfg(), duration_s=0.2, progress=False, command="away")["command"] == "away"
     with pytest.raises(ValueError, match="unknown rim-start command 'sideways'"):
         evaluate_rim_starts(policy, small_cfg(), duration_s=0.1, progress=False, command="sideways")
+
+
+def test_rim_command_needs_rim_starts() -> None:
+    with pytest.raises(SystemExit, match="--rim-command: only with --rim-starts"):
+        main(["eval", "loco", "--rim-command", "away"])
