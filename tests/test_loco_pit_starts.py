@@ -99,3 +99,9 @@ def test_rim_starts_end_as_navigation_falls_and_pay_for_base_contact() -> None:
     assert term.base_contact(stub).all(), "without the exemption any base contact ends the episode"
     assert rew.base_contact(stub).tolist() == [1.0, 1.0, 1.0] and cfg.rewards["base_contact"].weight < 0
     assert "base_below_ground" not in get_preset("loco", "rough")[0].terminations  # the shipped preset is unchanged
+
+
+def test_misstep_preset_ends_episodes_only_on_falls():
+    cfg, _ = get_preset("loco", "misstep")
+    assert set(cfg.terminations) == {"bad_orientation", "physics_unstable", "out_of_terrain", "base_below_ground"}
+    assert cfg.rewards["base_contact"].weight < 0 and 0 < cfg.pit_starts.share < 1

@@ -89,6 +89,15 @@ def loco_recovery() -> tuple[LocomotionEnvCfg, dict]:
     return replace(env, pit_starts=PitStartCfg(share=0.4), terminations=terminations, rewards=rewards), train
 
 
+def loco_misstep() -> tuple[LocomotionEnvCfg, dict]:
+    """``recovery`` with no base-contact termination in any episode (a fine-tune of ``rough``): a robot
+    that walks into an unseen pit and touches its rim goes on, as in the navigation env, and learns
+    to get out instead of ending there. 20 % of the pit-tile resets start on a rim."""
+    env, train = loco_recovery()
+    terminations = {k: t for k, t in env.terminations.items() if k != "base_contact"}
+    return replace(env, pit_starts=PitStartCfg(share=0.2), terminations=terminations), train
+
+
 def loco_tiny() -> tuple[LocomotionEnvCfg, dict]:
     """A few envs and iterations: smoke tests and CI."""
     env, train = loco_rough()
@@ -208,7 +217,7 @@ def nav_tiny() -> tuple[NavigationEnvCfg, dict]:
 
 
 PRESETS: dict[str, dict[str, Callable[[], tuple[object, dict]]]] = {
-    "loco": {"rough": loco_rough, "recovery": loco_recovery, "tiny": loco_tiny},
+    "loco": {"rough": loco_rough, "recovery": loco_recovery, "misstep": loco_misstep, "tiny": loco_tiny},
     "nav": {
         "ours": nav_ours,
         "oracle": nav_oracle,
