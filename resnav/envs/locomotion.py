@@ -19,7 +19,7 @@ import torch
 from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
-from resnav.envs.managers import DoneTerm, ObservationGroup, ObsTerm, RewardManager, RewTerm
+from resnav.envs.managers import DoneTerm, ObservationGroup, ObsTerm, RewardManager, RewTerm, evaluate_terminations
 from resnav.envs.mdp import observations as obs
 from resnav.envs.mdp import rewards as rew
 from resnav.envs.mdp import terminations as term
@@ -215,8 +215,7 @@ class LocomotionEnv(VecEnv):
         self.command.update(self.step_dt, self.base_yaw)
         self._push()
 
-        self.termination_reasons = {k: t.func(self, **t.params) for k, t in self.cfg.terminations.items()}
-        self.terminated = torch.stack(list(self.termination_reasons.values())).any(dim=0)
+        self.termination_reasons, self.terminated = evaluate_terminations(self.cfg.terminations, self)
         time_outs = self.episode_length_buf >= self.max_episode_length
         rewards = self.rewards.compute(self)
         dones = self.terminated | time_outs

@@ -43,6 +43,15 @@ class DoneTerm:
     params: dict[str, Any] = field(default_factory=dict)
 
 
+def evaluate_terminations(terms: dict[str, DoneTerm], env: Any) -> tuple[dict[str, torch.Tensor], torch.Tensor]:
+    """Each term's bool [N] (where it fired) and their union (all False without terms)."""
+    reasons = {k: t.func(env, **t.params) for k, t in terms.items()}
+    terminated = torch.zeros(env.num_envs, dtype=torch.bool, device=env.device)
+    for fired in reasons.values():
+        terminated |= fired
+    return reasons, terminated
+
+
 def _instantiate(func: Callable | type, env: Any, params: dict[str, Any]) -> Callable[[Any], torch.Tensor]:
     """Bind a term: stateful classes are built once with the env, functions get their params."""
     if inspect.isclass(func):

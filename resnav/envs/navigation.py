@@ -31,7 +31,7 @@ from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
 from resnav.envs.loco_controller import LocomotionController
-from resnav.envs.managers import DoneTerm, ObservationGroup, ObsTerm, RewardManager, RewTerm
+from resnav.envs.managers import DoneTerm, ObservationGroup, ObsTerm, RewardManager, RewTerm, evaluate_terminations
 from resnav.envs.mdp import nav_observations as nav_obs
 from resnav.envs.mdp import nav_rewards as nav_rew
 from resnav.envs.mdp import nav_terminations as nav_term
@@ -315,10 +315,7 @@ class NavigationEnv(VecEnv):
         self.mean_tracking_error /= self.cfg.nav_decimation
         self.episode_length_buf += 1
 
-        self.termination_reasons = {k: t.func(self, **t.params) for k, t in self.cfg.terminations.items()}
-        self.terminated = torch.zeros_like(self.terminated)
-        for fired in self.termination_reasons.values():
-            self.terminated |= fired
+        self.termination_reasons, self.terminated = evaluate_terminations(self.cfg.terminations, self)
         rewards = self.rewards.compute(self)
         dones = self.terminated | (self.episode_length_buf >= self.goal.episode_steps)
         self.extras = {"time_outs": torch.zeros_like(dones), "log": {}}

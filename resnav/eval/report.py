@@ -139,11 +139,13 @@ def unseen_failure_share(results: Sequence[RunResult]) -> float:
     return 100.0 * sum(site == "unseen" for site in sites) / max(len(sites), 1)
 
 
-def recovered_share(results: Sequence[RunResult]) -> float | None:
-    """% of the misstepped robots of ``results`` that still reached the target (None: none misstepped)."""
+def misstep_shares(results: Sequence[RunResult]) -> tuple[float, float | None]:
+    """% of the robots of ``results`` that misstepped into a pit, and % of those that still reached the
+    target (None: none misstepped)."""
     misstep = np.concatenate([r.metrics["misstep"] for r in results])
     reached = np.concatenate([r.metrics["success"] for r in results])
-    return 100.0 * float(reached[misstep].mean()) if misstep.any() else None
+    recovered = 100.0 * float(reached[misstep].mean()) if misstep.any() else None
+    return 100.0 * float(misstep.mean()), recovered
 
 
 def outcomes_markdown(results: Sequence[RunResult], envs: Sequence[str], settings: Sequence[str]) -> str:
@@ -169,8 +171,7 @@ def outcomes_markdown(results: Sequence[RunResult], envs: Sequence[str], setting
             if runs:
                 o = outcome_shares(runs)
                 cells = " | ".join(f"{o[k]:.0f}" for k in ("reached", "fell", "in_pit", "stalled", "moving"))
-                recovered = recovered_share(runs)
-                misstep = 100.0 * float(np.concatenate([r.metrics["misstep"] for r in runs]).mean())
+                misstep, recovered = misstep_shares(runs)
                 after = "–" if recovered is None else f"{recovered:.0f}"
                 lines.append(f"| {env} | {s} | {cells} | {unseen_failure_share(runs):.0f} | {misstep:.0f} | {after} |")
     return "\n".join(lines) + "\n"
