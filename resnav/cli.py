@@ -61,7 +61,7 @@ def _eval_loco(args: argparse.Namespace) -> int:
     if args.rim_command != "random" and not args.rim_starts:
         raise SystemExit("--rim-command: only with --rim-starts")
     return eval_loco_main(
-        args.checkpoint, args.envs, args.seed, args.level, args.json, args.rim_starts, args.rim_command
+        args.checkpoint, args.envs, args.seed, args.level, args.json, args.rim_starts, args.rim_command, args.walk_ins
     )
 
 
@@ -221,6 +221,9 @@ def build_parser() -> argparse.ArgumentParser:
         choices=("random", "away", "toward"),
         default="random",
         help="rim starts: command direction (away from / toward the pit, or random)",
+    )
+    eval_loco.add_argument(
+        "--walk-ins", action="store_true", help="walking into an unseen pit (misstep, fall rates) instead of tracking"
     )
     eval_loco.add_argument("--json", action="store_true", help="print one JSON object")
     eval_loco.set_defaults(func=_eval_loco)

@@ -11,7 +11,7 @@ import torch
 from resnav.cli import main
 from resnav.envs.loco_controller import SHIPPED_POLICY_DIR
 from resnav.envs.locomotion import LocomotionEnv
-from resnav.eval.loco_rim_starts import _point_commands, away_from_pit, evaluate_rim_starts, rim_start_env_cfg
+from resnav.eval.loco_rim_starts import away_from_pit, evaluate_rim_starts, rim_start_env_cfg
 from resnav.terrain.config import Ramp
 from resnav.utils.rotations import yaw_from_quat
 from tests.terrain_helpers import small_pit_terrain
@@ -65,7 +65,7 @@ def test_pointed_commands_lead_away_from_the_pit_in_the_world_frame() -> None:
         assert float(offset @ away[i]) == pytest.approx(float(offset.norm()), rel=1e-4)
     before = env.command.value.clone()
     with torch.inference_mode():
-        _point_commands(env, away, torch.full((env.num_envs,), 0.8), rim)
+        env.command.point(rim, away, torch.full((env.num_envs,), 0.8), env.base_yaw)
         yaw = yaw_from_quat(env.state.base_quat_w)
     c, s = torch.cos(yaw), torch.sin(yaw)
     vx, vy = env.command.value[:, 0], env.command.value[:, 1]

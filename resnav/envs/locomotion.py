@@ -3,7 +3,7 @@
 Step order (``step``):
  1. action -> joint targets ``q0 + action_scale * action``;
  2. ``decimation`` physics substeps in the batched sim (all envs at once);
- 3. commands advance (resample, heading -> wz); pushes;
+ 3. commands advance (resample, heading -> wz; walk-in starts keep pointing at their pit); pushes;
  4. terminations, then rewards (on the post-step state);
  5. finished envs: curriculum update, reset (new tile spawn, command, visibility, physics variant);
  6. observations (reset envs observe their fresh state).
@@ -25,7 +25,7 @@ from resnav.envs.mdp import rewards as rew
 from resnav.envs.mdp import terminations as term
 from resnav.envs.mdp.commands import VelocityCommand, VelocityCommandCfg
 from resnav.envs.mdp.curriculum import TerrainCurriculum
-from resnav.envs.mdp.pit_starts import PitEdgeStarts, PitStartCfg
+from resnav.envs.mdp.pit_starts import PitEdgeStarts, PitStartCfg, PitWalkInCfg
 from resnav.robot import DEFAULT_JOINT_POS, JOINT_NAMES, STAND_BASE_HEIGHT, RobotConfig
 from resnav.sim import MujocoCpuBackend, PhysicsConfig, build_world
 from resnav.sim.randomization import model_variants
@@ -117,6 +117,7 @@ class LocomotionEnvCfg:
     reset_joint_scale: tuple[float, float] = (0.5, 1.5)
     reset_base_velocity: float = 0.5
     pit_starts: PitStartCfg = field(default_factory=PitStartCfg)  # recovery-state initialisation (off: share 0)
+    pit_walk_ins: PitWalkInCfg = field(default_factory=PitWalkInCfg)  # walk into an unseen pit (off: share 0)
     nthread: int | None = None
 
 
@@ -164,6 +165,14 @@ class LocomotionEnv(VecEnv):
             self.pit_starts = PitEdgeStarts(self.training_terrain, cfg.pit_starts, cfg.seed, self.device)
         self.started_on_rim = torch.zeros(self.num_envs, dtype=torch.bool, device=self.device)
         self.rim_pit = torch.zeros(self.num_envs, dtype=torch.long, device=self.device)  # its pit (feature id)
+        self.pit_walk_ins = None
+        if cfg.pit_walk_ins.share > 0:
+            candidates = cfg.pit_walk_ins.candidates()
+            self.pit_walk_ins = PitEdgeStarts(self.training_terrain, candidates, cfg.seed, self.device)
+        self.started_walk_in = torch.zeros(self.num_envs, dtype=torch.bool, device=self.device)
+        self.walk_in_dir_w = torch.zeros(self.num_envs, 2, device=self.device)  # unit vector toward its pit
+        self.walk_in_speed = torch.zeros(self.num_envs, device=self.device)
+        self.walk_in_steps_left = torch.zeros(self.num_envs, dtype=torch.long, device=self.device)
 
         # Buffers read by the MDP terms.
         self.default_joint_pos = torch.tensor(DEFAULT_JOINT_POS, dtype=torch.float32, device=self.device)
@@ -213,6 +222,7 @@ class LocomotionEnv(VecEnv):
         self.episode_length_buf += 1
         self.commanded_distance += self.command.value[:, :2].norm(dim=1) * self.step_dt
         self.command.update(self.step_dt, self.base_yaw)
+        self._hold_walk_in_commands()
         self._push()
 
         self.termination_reasons, self.terminated = evaluate_terminations(self.cfg.terminations, self)
@@ -229,13 +239,16 @@ class LocomotionEnv(VecEnv):
     # ------------------------------------------------------------------ resets
     def _episode_log(self, env_ids: torch.Tensor) -> dict[str, float]:
         distance = (self.state.base_pos_w[env_ids, :2] - self.spawn_xy[env_ids]).norm(dim=1)
-        self.curriculum.update(env_ids, distance, self.commanded_distance[env_ids])
+        walk_in = self.started_walk_in[env_ids]  # told to walk into a pit: says nothing about the level
+        self.curriculum.update(env_ids[~walk_in], distance[~walk_in], self.commanded_distance[env_ids][~walk_in])
         log = self.rewards.reset(env_ids, self.episode_length_buf[env_ids].float() * self.step_dt)
         log["Curriculum/terrain_level"] = float(self.curriculum.levels.float().mean())
         log["Episode_Termination/failure"] = float(self.terminated[env_ids].float().mean())
         rim = self.started_on_rim[env_ids]
         if rim.any():
             log["Episode_Termination/failure_after_rim_start"] = float(self.terminated[env_ids][rim].float().mean())
+        if walk_in.any():
+            log["Episode_Termination/failure_after_walk_in"] = float(self.terminated[env_ids][walk_in].float().mean())
         return log
 
     def _reset_envs(self, env_ids: torch.Tensor) -> None:
@@ -247,9 +260,16 @@ class LocomotionEnv(VecEnv):
         if self.pit_starts is not None:
             on_rim, rim, pit = self.pit_starts.draw(levels, types, self.gen)
             spawn = torch.where(on_rim[:, None], rim, spawn)
+        yaw = (2 * torch.rand(n, generator=self.gen, device=self.device) - 1) * math.pi
+        walk_in = torch.zeros(n, dtype=torch.bool, device=self.device)
+        if self.pit_walk_ins is not None:
+            walk_in, start, walk_pit = self.pit_walk_ins.draw(levels, types, self.gen)
+            walk_in &= ~on_rim
+            spawn = torch.where(walk_in[:, None], start, spawn)
+            pit = walk_pit if self.pit_starts is None else torch.where(walk_in, walk_pit, pit)
+            yaw = torch.where(walk_in, self._face_walk_in_pit(env_ids, spawn, walk_pit, walk_in), yaw)
         pos = spawn.clone()
         pos[:, 2] += STAND_BASE_HEIGHT + 0.05
-        yaw = (2 * torch.rand(n, generator=self.gen, device=self.device) - 1) * math.pi
         low, high = self.cfg.reset_joint_scale
         scale = low + (high - low) * torch.rand(n, self.num_actions, generator=self.gen, device=self.device)
         joints = self.default_joint_pos * scale
@@ -261,12 +281,16 @@ class LocomotionEnv(VecEnv):
         self.sim.assign_model_variant(env_ids, variant)
         self.state = self.sim.state
         self.visibility.resample(env_ids, self.cfg.visibility)
-        if on_rim.any():
-            self.visibility.visible[env_ids[on_rim], pit[on_rim]] = False  # the pit it stands at is unseen
+        hidden = on_rim | walk_in
+        if hidden.any():
+            self.visibility.visible[env_ids[hidden], pit[hidden]] = False  # the pit it stands at (walks to) is unseen
         self.started_on_rim[env_ids] = on_rim
-        if self.pit_starts is not None:
+        self.started_walk_in[env_ids] = walk_in
+        if self.pit_starts is not None or self.pit_walk_ins is not None:
             self.rim_pit[env_ids] = pit
         self.command.resample(env_ids)
+        self.walk_in_steps_left[env_ids] = torch.where(walk_in, round(self.cfg.pit_walk_ins.hold_s / self.step_dt), 0)
+        self._hold_walk_in_commands(advance=False)
         self.spawn_xy[env_ids] = spawn[:, :2]
         self.commanded_distance[env_ids] = 0.0
         self.episode_length_buf[env_ids] = 0
@@ -276,6 +300,31 @@ class LocomotionEnv(VecEnv):
         if hasattr(self, "actor_obs"):
             self.actor_obs.reset(env_ids)
             self.critic_obs.reset(env_ids)
+
+    def _face_walk_in_pit(
+        self, env_ids: torch.Tensor, spawn: torch.Tensor, pit: torch.Tensor, walk_in: torch.Tensor
+    ) -> torch.Tensor:
+        """Start yaw [n] facing each walk-in pit's centre (with noise); store direction and speed."""
+        walk = self.cfg.pit_walk_ins
+        offset = self.pit_walk_ins.pit_centres[pit] - spawn[:, :2]
+        direction = offset / offset.norm(dim=1, keepdim=True).clamp_min(1e-6)
+        n = len(env_ids)
+        noise = walk.yaw_noise * (2 * torch.rand(n, generator=self.gen, device=self.device) - 1)
+        low, high = walk.speed
+        speed = low + (high - low) * torch.rand(n, generator=self.gen, device=self.device)
+        self.walk_in_dir_w[env_ids] = torch.where(walk_in[:, None], direction, 0.0)
+        self.walk_in_speed[env_ids] = torch.where(walk_in, speed, 0.0)
+        return torch.atan2(direction[:, 1], direction[:, 0]) + noise
+
+    def _hold_walk_in_commands(self, advance: bool = True) -> None:
+        """Walk-in envs keep commanding their pit's direction for ``hold_s``; then a regular command."""
+        holding = self.walk_in_steps_left > 0
+        if not holding.any():
+            return
+        self.command.point(holding, self.walk_in_dir_w, self.walk_in_speed, self.base_yaw)
+        if advance:
+            self.walk_in_steps_left -= holding.long()
+            self.command.resample(torch.nonzero(holding & (self.walk_in_steps_left == 0)).flatten())
 
     def _push(self) -> None:
         self.push_timer -= self.step_dt

@@ -102,13 +102,22 @@ def main(
     as_json: bool = False,
     rim_starts: bool = False,
     rim_command: str = "random",
+    walk_ins: bool = False,
 ) -> int:
     """Velocity tracking (row 5 by default) or, with ``rim_starts``, recovery from pit rims (row 6),
-    commanded in a random direction or away from / toward the pit (``rim_command``)."""
+    commanded in a random direction or away from / toward the pit (``rim_command``), or, with
+    ``walk_ins``, walking into unseen pits (row 6)."""
     path = Path(checkpoint) if checkpoint else SHIPPED_POLICY_DIR / "policy.pt"
     if not path.exists():
         raise SystemExit(f"no locomotion policy at {path}; train one (`resnav train loco`) or pass --checkpoint")
-    if rim_starts:
+    if rim_starts and walk_ins:
+        raise SystemExit("--rim-starts and --walk-ins: choose one")
+    if walk_ins:
+        from resnav.eval.loco_rim_starts import evaluate_walk_ins, walk_in_env_cfg
+
+        cfg = walk_in_env_cfg(num_envs, seed, 6 if level is None else level)
+        result = evaluate_walk_ins(path, cfg, progress=not as_json)
+    elif rim_starts:
         from resnav.eval.loco_rim_starts import evaluate_rim_starts, rim_start_env_cfg
 
         cfg = rim_start_env_cfg(num_envs, seed, 6 if level is None else level)
@@ -119,5 +128,5 @@ def main(
         print(json.dumps(result))
     else:
         for key, value in result.items():
-            print(f"{key:20s} {value:.4f}" if isinstance(value, float) else f"{key:20s} {value}")
+            print(f"{key:24s} {value:.4f}" if isinstance(value, float) else f"{key:24s} {value}")
     return 0

@@ -9,6 +9,9 @@ pit-filled ground, base contact outside rim starts, tipping), it walks away (mor
 The command's direction is random, or (``command``) points every rim-start robot away from its
 pit's centre or toward it, fixed in the world and kept at the drawn speed, without turning: what
 a navigator that backs off after the misstep, or one that walks on, asks of the locomotion policy.
+
+``--walk-ins`` measures the misstep itself: every robot on a pit tile starts 0.5-1.2 m short of an
+unseen pit, facing it, and is told to walk on toward its centre (``evaluate_walk_ins``).
 """
 
 from __future__ import annotations
@@ -21,9 +24,10 @@ import torch
 from tqdm import trange
 
 from resnav.envs.locomotion import LocomotionEnv, LocomotionEnvCfg
+from resnav.envs.mdp.nav_rewards import deepest_foot
+from resnav.envs.mdp.pit_starts import PitWalkInCfg
 from resnav.eval.loco import eval_env_cfg
 from resnav.rl.presets import get_preset
-from resnav.utils.rotations import yaw_from_quat
 
 RIM_COMMANDS = ("random", "away", "toward")  # the command's direction at a rim start
 
@@ -63,17 +67,6 @@ def away_from_pit(env: LocomotionEnv) -> torch.Tensor:
     return away
 
 
-def _point_commands(env: LocomotionEnv, direction_w: torch.Tensor, speed: torch.Tensor, envs: torch.Tensor) -> None:
-    """Commands of ``envs`` [N] (bool): ``speed`` [N] along world ``direction_w`` [N, 2], no turning."""
-    yaw = yaw_from_quat(env.state.base_quat_w)
-    c, s = torch.cos(yaw), torch.sin(yaw)
-    x, y = direction_w[:, 0], direction_w[:, 1]
-    planar_b = torch.stack([c * x + s * y, -s * x + c * y], dim=1) * speed[:, None]
-    value = env.command.value
-    value[:, :2] = torch.where(envs[:, None], planar_b, value[:, :2])
-    value[:, 2] = torch.where(envs, torch.zeros_like(value[:, 2]), value[:, 2])
-
-
 @torch.inference_mode()
 def evaluate_rim_starts(
     policy_path: Path,
@@ -104,7 +97,7 @@ def evaluate_rim_starts(
     obs = env.get_observations()
     for _ in trange(math.ceil(duration_s / env.step_dt), desc="eval rim starts", disable=not progress):
         if pointed:  # re-expressed each step, so the robot keeps its world direction as it turns
-            _point_commands(env, direction, speed, rim & ~ended)
+            env.command.point(rim & ~ended, direction, speed, env.base_yaw)
         obs, _, dones, _ = env.step(policy(obs["actor"]))
         failed = torch.stack([v for k, v in env.termination_reasons.items() if k != "out_of_terrain"]).any(dim=0)
         fell |= dones & failed & ~ended
@@ -120,6 +113,55 @@ def evaluate_rim_starts(
         "walked_away_rate": float(walked[rim].float().mean()),
         "stuck_rate": float(stuck[rim].float().mean()),
         "left_terrain_rate": float((ended & ~fell)[rim].float().mean()),
+        "envs": env.num_envs,
+        "level": cfg.fixed_level,
+        "duration_s": duration_s,
+        "seed": cfg.seed,
+    }
+
+
+def walk_in_env_cfg(num_envs: int = 64, seed: int = 0, level: int = 6, duration_s: float = 4.0) -> LocomotionEnvCfg:
+    """``rim_start_env_cfg`` with walk-in starts instead: every reset on a pit tile starts 0.5-1.2 m
+    outside the rim of an unseen pit (all four feet clear of it), facing it, commanded toward it for
+    the whole episode."""
+    cfg = rim_start_env_cfg(num_envs, seed, level, duration_s)
+    walk_ins = PitWalkInCfg(share=1.0, distance=(0.5, 1.2), hold_s=duration_s + 1.0)
+    return replace(cfg, pit_starts=replace(cfg.pit_starts, share=0.0), pit_walk_ins=walk_ins)
+
+
+@torch.inference_mode()
+def evaluate_walk_ins(
+    policy_path: Path, cfg: LocomotionEnvCfg, duration_s: float = 4.0, misstep_depth: float = 0.1, progress: bool = True
+) -> dict:
+    """Roll out the first episode of every env for ``duration_s``; shares are over walk-in starts.
+
+    A walk-in robot *missteps* when a foot goes more than ``misstep_depth`` below the pit-filled
+    ground; it *falls* as a navigation robot does (base within 0.25 m of that ground, or tipped)."""
+    torch.manual_seed(cfg.seed)
+    policy = torch.jit.load(str(policy_path)).eval()
+    env = LocomotionEnv(cfg, verbose=False)
+    walk_in = env.started_walk_in.clone()
+    if not walk_in.any():
+        raise ValueError(f"no env walks into a pit: terrain row {cfg.fixed_level} has no pit tiles")
+    ended = torch.zeros(env.num_envs, dtype=torch.bool)
+    fell = torch.zeros(env.num_envs, dtype=torch.bool)
+    misstep = torch.zeros(env.num_envs, dtype=torch.bool)
+    obs = env.get_observations()
+    for _ in trange(math.ceil(duration_s / env.step_dt), desc="eval walk-ins", disable=not progress):
+        obs, _, dones, _ = env.step(policy(obs["actor"]))
+        misstep |= ~ended & (deepest_foot(env) > misstep_depth)
+        failed = torch.stack([v for k, v in env.termination_reasons.items() if k != "out_of_terrain"]).any(dim=0)
+        fell |= dones & failed & ~ended
+        misstep |= fell  # a robot that fell into the pit stepped into it
+        ended |= dones
+    count = int(walk_in.sum())
+    stepped = misstep & walk_in
+    return {
+        "walk_ins": count,
+        "misstep_rate": float(stepped.sum() / count),
+        "fall_rate": float(fell[walk_in].float().mean()),
+        "fall_after_misstep_rate": float(fell[stepped].float().mean()) if stepped.any() else float("nan"),
+        "left_terrain_rate": float((ended & ~fell)[walk_in].float().mean()),
         "envs": env.num_envs,
         "level": cfg.fixed_level,
         "duration_s": duration_s,

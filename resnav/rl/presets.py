@@ -11,7 +11,7 @@ from resnav.envs.mdp import nav_rewards as nav_rew
 from resnav.envs.mdp import rewards as rew
 from resnav.envs.mdp import terminations as term
 from resnav.envs.mdp.commands import VelocityCommandCfg
-from resnav.envs.mdp.pit_starts import PitStartCfg
+from resnav.envs.mdp.pit_starts import PitStartCfg, PitWalkInCfg
 from resnav.envs.navigation import NavigationEnvCfg, navigation_observations
 from resnav.sim import PhysicsConfig
 from resnav.terrain import TerrainConfig
@@ -96,6 +96,14 @@ def loco_misstep() -> tuple[LocomotionEnvCfg, dict]:
     env, train = loco_recovery()
     terminations = {k: t for k, t in env.terminations.items() if k != "base_contact"}
     return replace(env, pit_starts=PitStartCfg(share=0.2), terminations=terminations), train
+
+
+def loco_walk_in() -> tuple[LocomotionEnvCfg, dict]:
+    """``misstep`` with walk-in starts (a fine-tune of ``rough``): 40 % of the resets on a pit tile start
+    0.3-1.0 m short of an unseen pit, facing it, told to walk toward it at 0.4-1.0 m/s for 3 s, so
+    the policy practises the blind misstep a navigator walks it into, at speed; 10 % start on a rim."""
+    env, train = loco_misstep()
+    return replace(env, pit_starts=PitStartCfg(share=0.1), pit_walk_ins=PitWalkInCfg(share=0.4)), train
 
 
 def loco_tiny() -> tuple[LocomotionEnvCfg, dict]:
@@ -217,7 +225,13 @@ def nav_tiny() -> tuple[NavigationEnvCfg, dict]:
 
 
 PRESETS: dict[str, dict[str, Callable[[], tuple[object, dict]]]] = {
-    "loco": {"rough": loco_rough, "recovery": loco_recovery, "misstep": loco_misstep, "tiny": loco_tiny},
+    "loco": {
+        "rough": loco_rough,
+        "recovery": loco_recovery,
+        "misstep": loco_misstep,
+        "walk_in": loco_walk_in,
+        "tiny": loco_tiny,
+    },
     "nav": {
         "ours": nav_ours,
         "oracle": nav_oracle,

@@ -62,3 +62,14 @@ class VelocityCommand:
         wz = self.cfg.heading_stiffness * wrap_angle(self.heading - base_yaw)
         low, high = self.cfg.ang_vel_z
         self.value[:, 2] = torch.where(self.heading_mode, wz.clamp(low, high), self.value[:, 2])
+
+    def point(self, envs: torch.Tensor, direction_w: torch.Tensor, speed: torch.Tensor, base_yaw: torch.Tensor) -> None:
+        """Commands of ``envs`` [N] (bool): ``speed`` [N] along world ``direction_w`` [N, 2], no turning.
+
+        Called every step, it keeps the robot on its world direction as it turns."""
+        c, s = torch.cos(base_yaw), torch.sin(base_yaw)
+        x, y = direction_w[:, 0], direction_w[:, 1]
+        planar_b = torch.stack([c * x + s * y, -s * x + c * y], dim=1) * speed[:, None]
+        self.value[:, :2] = torch.where(envs[:, None], planar_b, self.value[:, :2])
+        self.value[:, 2] = torch.where(envs, torch.zeros_like(self.value[:, 2]), self.value[:, 2])
+        self.heading_mode &= ~envs

@@ -5,6 +5,10 @@ leg back out. ``PitEdgeStarts`` precomputes, per terrain tile, base positions wh
 within ``inner`` inside to ``outer`` outside a pit's rim; a robot dropped there with a random yaw
 has one or two legs over the hole, and they fall in as it lands. The pit is made invisible to that
 robot, so its foot scan shows flat ground over the hole.
+
+Walk-in starts (``PitWalkInCfg``) are the misstep a navigator causes: the robot starts
+``distance`` outside the rim of an unseen pit, facing it, and is commanded toward it for
+``hold_s``, so it walks into the hole at speed.
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ import torch
 
 from resnav.terrain.generator import TrainingTerrain
 from resnav.terrain.shapes import Shape
+from resnav.terrain.terrain import Terrain
 
 
 @dataclass(frozen=True)
@@ -26,9 +31,29 @@ class PitStartCfg:
     per_tile: int = 64  # candidate positions per tile
 
 
+@dataclass(frozen=True)
+class PitWalkInCfg:
+    share: float = 0.0  # share of the resets on a tile with pits that walk into an unseen pit
+    distance: tuple[float, float] = (0.3, 1.0)  # [m] the base centre starts this far outside the rim
+    speed: tuple[float, float] = (0.4, 1.0)  # [m/s] planar command toward the pit's centre
+    hold_s: float = 3.0  # the command points at the pit this long; then the regular commands resume
+    yaw_noise: float = 0.3  # [rad] start yaw about facing the pit's centre
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.share <= 1.0:
+            raise ValueError(f"PitWalkInCfg.share must be in [0, 1], got {self.share}")
+        if not 0.0 <= self.distance[0] < self.distance[1]:
+            raise ValueError(f"PitWalkInCfg.distance must be (near, far) with 0 <= near < far, got {self.distance}")
+
+    def candidates(self) -> PitStartCfg:
+        """The start band as rim-start candidates: signed distance in [distance[0], distance[1]]."""
+        return PitStartCfg(share=self.share, inner=-self.distance[0], outer=self.distance[1])
+
+
 class PitEdgeStarts:
     """Per-tile candidate starts on pit rims: ``points`` [rows, cols, K, 3] (ground height in z),
-    ``pit_ids`` [rows, cols, K] (the pit's feature id) and ``available`` [rows, cols]."""
+    ``pit_ids`` [rows, cols, K] (the pit's feature id), ``available`` [rows, cols] and ``pit_centres``
+    [F + 1, 2] (indexed by feature id; 0 for obstacles). A point never lies on another feature."""
 
     def __init__(self, training: TrainingTerrain, cfg: PitStartCfg, seed: int, device: torch.device) -> None:
         if not 0.0 <= cfg.share <= 1.0:
@@ -49,21 +74,28 @@ class PitEdgeStarts:
             row, col = divmod(group, cols)
             chosen = rng.choice(fids, size=k)
             for slot, fid in enumerate(chosen):
-                points[row, col, slot, :2] = self._rim_point(rng, terrain.features[fid - 1].shape)
+                points[row, col, slot, :2] = self._rim_point(rng, terrain, int(fid))
             points[row, col, :, 2] = base.heights[base.nearest_cell(points[row, col, :, 0], points[row, col, :, 1])]
             ids[row, col] = chosen
             available[row, col] = True
         self.points = torch.as_tensor(points, device=device)
         self.pit_ids = torch.as_tensor(ids, device=device)
         self.available = torch.as_tensor(available, device=device)
+        centres = [(f.shape.cx, f.shape.cy) if f.kind == "pit" else (0.0, 0.0) for f in terrain.features]
+        self.pit_centres = torch.tensor([(0.0, 0.0), *centres], dtype=torch.float32, device=device).view(-1, 2)
 
-    def _rim_point(self, rng: np.random.Generator, shape: Shape) -> np.ndarray:
-        """A point whose signed distance to ``shape`` lies in [-inner, outer] (rejection sampling)."""
+    def _rim_point(self, rng: np.random.Generator, terrain: Terrain, fid: int) -> np.ndarray:
+        """A point whose signed distance to pit ``fid`` lies in [-inner, outer] and that is on no other
+        feature (rejection sampling)."""
+        shape: Shape = terrain.features[fid - 1].shape
         reach = shape.radius + self.cfg.outer
         for _ in range(1000):
             angle, rho = rng.uniform(-np.pi, np.pi), reach * np.sqrt(rng.uniform())
             x, y = shape.cx + rho * np.cos(angle), shape.cy + rho * np.sin(angle)
-            if -self.cfg.inner <= float(shape.sdf(np.array(x), np.array(y))) <= self.cfg.outer:
+            if not -self.cfg.inner <= float(shape.sdf(np.array(x), np.array(y))) <= self.cfg.outer:
+                continue
+            cell = terrain.base.nearest_cell(np.array([x]), np.array([y]))
+            if int(terrain.feature_ids[cell][0]) in (0, fid):
                 return np.array([x, y])
         raise RuntimeError(f"no rim point found around {shape}")
 

@@ -1,0 +1,134 @@
+"""Walk-in starts: locomotion episodes that start short of an unseen pit and are told to walk into it."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from resnav.envs.loco_controller import SHIPPED_POLICY_DIR
+from resnav.envs.locomotion import LocomotionEnv
+from resnav.envs.mdp.pit_starts import PitWalkInCfg
+from resnav.eval.loco_rim_starts import evaluate_walk_ins, walk_in_env_cfg
+from resnav.rl.presets import get_preset
+from resnav.terrain.config import Ramp
+from resnav.utils.rotations import wrap_angle
+from tests.terrain_helpers import small_pit_terrain
+
+LEVEL = 2  # the top row of the small terrain: pits on every pit tile
+HOLD_S = 0.2
+
+
+def small_env(share: float = 1.0, curriculum: bool = False) -> LocomotionEnv:
+    cfg, _ = get_preset("loco", "walk_in")
+    cfg = replace(
+        cfg,
+        num_envs=16,
+        terrain=small_pit_terrain(cfg.terrain),
+        fixed_level=None if curriculum else LEVEL,
+        max_init_level=LEVEL,
+        pit_starts=replace(cfg.pit_starts, share=0.0),
+        pit_walk_ins=replace(cfg.pit_walk_ins, share=share, hold_s=HOLD_S),
+        push_velocity=0.0,
+        nthread=2,
+    )
+    return LocomotionEnv(cfg, verbose=False)
+
+
+@pytest.fixture(scope="module")
+def env() -> LocomotionEnv:
+    return small_env()
+
+
+def world_command(env: LocomotionEnv) -> torch.Tensor:
+    """[N, 2] planar commands in the world frame."""
+    c, s = torch.cos(env.base_yaw), torch.sin(env.base_yaw)
+    vx, vy = env.command.value[:, 0], env.command.value[:, 1]
+    return torch.stack([c * vx - s * vy, s * vx + c * vy], dim=1)
+
+
+def test_walk_ins_start_short_of_an_unseen_pit_facing_it_and_commanded_into_it(env):
+    walk, cfg = env.started_walk_in, env.cfg.pit_walk_ins
+    types = env.curriculum.types
+    on_pits = torch.tensor([env.training_terrain.config.column_type(int(t)).startswith("pits") for t in types])
+    assert torch.equal(walk, on_pits), "every reset on a pit tile walks in at share 1, none elsewhere"
+    terrain = env.training_terrain.terrain
+    for i in torch.nonzero(walk).flatten().tolist():
+        fid = int(env.rim_pit[i])
+        shape = terrain.features[fid - 1].shape
+        x, y = env.spawn_xy[i].numpy()
+        assert cfg.distance[0] - 1e-4 <= float(shape.sdf(np.array(x), np.array(y))) <= cfg.distance[1] + 1e-4
+        assert terrain.feature_ids[terrain.base.nearest_cell(np.array([x]), np.array([y]))][0] == 0
+        assert not env.visibility.visible[i, fid], "the pit it walks to is unseen"
+        to_pit = math.atan2(shape.cy - y, shape.cx - x)
+        assert abs(float(wrap_angle(torch.tensor(to_pit) - env.base_yaw[i]))) <= cfg.yaw_noise + 0.05
+        command = world_command(env)[i]
+        direction = torch.tensor([shape.cx - x, shape.cy - y]) / math.hypot(shape.cx - x, shape.cy - y)
+        speed = float(command.norm())
+        assert cfg.speed[0] - 1e-5 <= speed <= cfg.speed[1] + 1e-5
+        assert torch.allclose(command / speed, direction, atol=1e-4) and env.command.value[i, 2] == 0
+
+
+def test_the_walk_in_command_holds_its_world_direction_then_regular_commands_resume():
+    env = small_env()
+    walk = env.started_walk_in
+    first = world_command(env)[walk].clone()
+    hold = round(HOLD_S / env.step_dt)
+    with torch.inference_mode():
+        for _ in range(hold - 1):
+            env.step(torch.zeros(env.num_envs, env.num_actions))
+        ongoing = walk & (env.episode_length_buf == hold - 1)  # no reset in between
+        assert ongoing.any()
+        assert torch.allclose(world_command(env)[ongoing], first[ongoing[walk]], atol=1e-4)
+        assert (env.walk_in_steps_left[ongoing] == 1).all()
+        env.step(torch.zeros(env.num_envs, env.num_actions))
+    assert (env.walk_in_steps_left == 0).all()
+    assert not torch.allclose(world_command(env)[ongoing], first[ongoing[walk]], atol=1e-3), "a fresh command"
+
+
+def test_walk_in_episodes_leave_the_curriculum_alone():
+    env = small_env(curriculum=True)
+    before = env.curriculum.levels.clone()
+    walk = env.started_walk_in.clone()
+    assert walk.any() and (~walk).any()
+    env.commanded_distance[:] = 5.0  # every robot was told to walk 5 m and is still at its spawn: a failure
+    with torch.inference_mode():
+        env._episode_log(torch.arange(env.num_envs))
+    assert torch.equal(env.curriculum.levels[walk], before[walk])
+    assert (env.curriculum.levels[~walk] == (before[~walk] - 1).clamp(min=0)).all(), "the others are demoted"
+
+
+class Statue(torch.nn.Module):
+    """Holds the default joint pose: zero actions."""
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        return torch.zeros(obs.shape[0], 12)
+
+
+def small_eval_cfg(pits: Ramp | None = None):
+    cfg = walk_in_env_cfg(num_envs=16, seed=3, level=LEVEL)
+    return replace(cfg, terrain=small_pit_terrain(cfg.terrain, pits), nthread=2)
+
+
+def test_the_walking_policy_steps_into_the_pits_and_a_statue_does_not(tmp_path: Path):
+    walker = evaluate_walk_ins(SHIPPED_POLICY_DIR / "policy.pt", small_eval_cfg(), duration_s=2.5, progress=False)
+    assert walker["walk_ins"] == 8  # the two pit columns of four
+    assert walker["misstep_rate"] >= 0.75, walker
+    assert walker["fall_rate"] <= walker["misstep_rate"]
+    path = tmp_path / "statue.pt"
+    torch.jit.script(Statue()).save(str(path))
+    statue = evaluate_walk_ins(path, small_eval_cfg(), duration_s=2.5, progress=False)
+    assert statue["misstep_rate"] == 0.0 and statue["fall_rate"] == 0.0, statue
+
+
+def test_walk_ins_need_pits_and_a_valid_share():
+    with pytest.raises(ValueError, match="no env walks into a pit"):
+        evaluate_walk_ins(SHIPPED_POLICY_DIR / "policy.pt", small_eval_cfg(Ramp(0, 0)), duration_s=0.1, progress=False)
+    with pytest.raises(ValueError, match=r"PitWalkInCfg.share must be in \[0, 1\], got 1.5"):
+        PitWalkInCfg(share=1.5)
+    with pytest.raises(ValueError, match=r"PitWalkInCfg\.distance"):
+        PitWalkInCfg(distance=(1.0, 0.3))
