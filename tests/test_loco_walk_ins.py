@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -12,6 +13,8 @@ import torch
 
 from resnav.envs.loco_controller import SHIPPED_POLICY_DIR
 from resnav.envs.locomotion import LocomotionEnv
+from resnav.envs.managers import RewardManager, RewTerm
+from resnav.envs.mdp import rewards as rew
 from resnav.envs.mdp.pit_starts import PitWalkInCfg
 from resnav.eval.loco_rim_starts import evaluate_walk_ins, walk_in_env_cfg
 from resnav.rl.presets import get_preset
@@ -132,3 +135,24 @@ def test_walk_ins_need_pits_and_a_valid_share():
         PitWalkInCfg(share=1.5)
     with pytest.raises(ValueError, match=r"PitWalkInCfg\.distance"):
         PitWalkInCfg(distance=(1.0, 0.3))
+
+
+def test_the_fall_penalty_survives_the_clipping_of_negative_totals():
+    terminated = torch.tensor([True, True, False])
+    env = SimpleNamespace(
+        num_envs=3,
+        device=torch.device("cpu"),
+        step_dt=0.02,
+        terminated=terminated,
+        termination_reasons={"out_of_terrain": torch.tensor([False, True, False])},
+    )
+    terms = {
+        "bonus": RewTerm(lambda e: torch.full((3,), 10.0), 1.0),
+        "cost": RewTerm(lambda e: torch.full((3,), 30.0), -1.0),
+        "fall": RewTerm(rew.fall, -5.0, after_clip=True),
+    }
+    total = RewardManager(terms, env, env.step_dt, clip_negative_total=True).compute(env)
+    # 0.2 - 0.6 clips to 0; the fall adds -5 to the robot that fell, not to the one that left the terrain
+    assert torch.allclose(total, torch.tensor([-5.0, 0.0, 0.0]))
+    unclipped = RewardManager({**terms, "fall": RewTerm(rew.fall, -5.0)}, env, env.step_dt, True).compute(env)
+    assert torch.allclose(unclipped, torch.zeros(3)), "clipped with the rest, the penalty would vanish"

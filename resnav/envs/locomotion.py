@@ -164,7 +164,7 @@ class LocomotionEnv(VecEnv):
         if cfg.pit_starts.share > 0:
             self.pit_starts = PitEdgeStarts(self.training_terrain, cfg.pit_starts, cfg.seed, self.device)
         self.started_on_rim = torch.zeros(self.num_envs, dtype=torch.bool, device=self.device)
-        self.rim_pit = torch.zeros(self.num_envs, dtype=torch.long, device=self.device)  # its pit (feature id)
+        self.rim_pit = torch.zeros(self.num_envs, dtype=torch.long, device=self.device)  # rim/walk-in pit (id)
         self.pit_walk_ins = None
         if cfg.pit_walk_ins.share > 0:
             candidates = cfg.pit_walk_ins.candidates()

@@ -28,11 +28,15 @@ class ObsTerm:
 
 @dataclass
 class RewTerm:
-    """One reward term, ``weight * func(env, **params) * dt`` per step (legged_gym's convention)."""
+    """One reward term, ``weight * func(env, **params) * dt`` per step (legged_gym's convention).
+
+    ``after_clip``: added after a negative step total is clipped to 0, as legged_gym adds its
+    termination reward, so a penalty on falling survives the clipping."""
 
     func: Callable[..., torch.Tensor] | type
     weight: float
     params: dict[str, Any] = field(default_factory=dict)
+    after_clip: bool = False
 
 
 @dataclass
@@ -111,13 +115,17 @@ class RewardManager:
 
     def compute(self, env: Any) -> torch.Tensor:
         total = torch.zeros(env.num_envs, device=env.device)
+        unclipped = torch.zeros_like(total)
         for name, fn in self._terms.items():
             value = fn(env) * (self.cfgs[name].weight * self.dt)
             self.episode_sums[name] += value
-            total += value
+            if self.cfgs[name].after_clip:
+                unclipped += value
+            else:
+                total += value
         if self.clip_negative_total:
             total.clamp_(min=0.0)
-        return total
+        return total + unclipped
 
     def reset(self, env_ids: torch.Tensor, episode_time_s: torch.Tensor) -> dict[str, float]:
         """Per-term mean reward per second over the finished episodes; clears their sums."""

@@ -101,9 +101,16 @@ def loco_misstep() -> tuple[LocomotionEnvCfg, dict]:
 def loco_walk_in() -> tuple[LocomotionEnvCfg, dict]:
     """``misstep`` with walk-in starts (a fine-tune of ``rough``): 40 % of the resets on a pit tile start
     0.3-1.0 m short of an unseen pit, facing it, told to walk toward it at 0.4-1.0 m/s for 3 s, so
-    the policy practises the blind misstep a navigator walks it into, at speed; 10 % start on a rim."""
+    the policy practises the blind misstep a navigator walks it into, at speed; 10 % start on a rim.
+
+    A fall costs 5 (``rewards.fall``, added after the clipping of negative step totals, as legged_gym
+    adds its termination reward): without it a fall costs only the ~2 s of reward that the 0.99
+    discount at 50 Hz looks ahead, about what stopping short of the pit costs in velocity tracking.
+    The first run of this preset trained iterations 1500-1660 without the penalty."""
     env, train = loco_misstep()
-    return replace(env, pit_starts=PitStartCfg(share=0.1), pit_walk_ins=PitWalkInCfg(share=0.4)), train
+    rewards = {**env.rewards, "fall": RewTerm(rew.fall, -5.0, after_clip=True)}
+    walk_ins = PitWalkInCfg(share=0.4)
+    return replace(env, pit_starts=PitStartCfg(share=0.1), pit_walk_ins=walk_ins, rewards=rewards), train
 
 
 def loco_tiny() -> tuple[LocomotionEnvCfg, dict]:

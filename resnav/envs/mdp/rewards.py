@@ -43,6 +43,13 @@ def base_contact(env, threshold: float = 1.0) -> torch.Tensor:
     return (env.state.contact_force_w[:, BASE_ID].norm(dim=-1) > threshold).float()
 
 
+def fall(env) -> torch.Tensor:
+    """1 per step that ends in a fall: a termination other than leaving the terrain (not a timeout)."""
+    left = env.termination_reasons.get("out_of_terrain")
+    fell = env.terminated if left is None else env.terminated & ~left
+    return fell.float() / env.step_dt
+
+
 def undesired_contacts(env, threshold: float = 0.1) -> torch.Tensor:
     """Number of thighs and shanks touching anything with more than ``threshold`` newtons."""
     forces = env.state.contact_force_w[:, LEG_COLLISION_IDS].norm(dim=-1)
