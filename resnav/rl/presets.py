@@ -99,9 +99,9 @@ def loco_misstep() -> tuple[LocomotionEnvCfg, dict]:
 
 
 def loco_walk_in() -> tuple[LocomotionEnvCfg, dict]:
-    """``misstep`` with walk-in starts (a fine-tune of ``rough``): 40 % of the resets on a pit tile start
-    0.3-1.0 m short of an unseen pit, facing it, told to walk toward it at 0.4-1.0 m/s for 3 s, so
-    the policy practises the blind misstep a navigator walks it into, at speed; 10 % start on a rim.
+    """``misstep`` with walk-in starts (a fine-tune of ``rough``): of the resets on a pit tile, 10 %
+    start on a rim and 40 % of the rest 0.3-1.0 m short of an unseen pit, facing it, told to walk
+    toward it at 0.4-1.0 m/s for 3 s: the blind misstep a navigator walks the robot into, at speed.
 
     A fall costs 5 (``rewards.fall``, added after the clipping of negative step totals, as legged_gym
     adds its termination reward): without it a fall costs only the ~2 s of reward that the 0.99

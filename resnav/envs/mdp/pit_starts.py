@@ -33,7 +33,7 @@ class PitStartCfg:
 
 @dataclass(frozen=True)
 class PitWalkInCfg:
-    share: float = 0.0  # share of the resets on a tile with pits that walk into an unseen pit
+    share: float = 0.0  # share of the resets on a tile with pits (not on a rim) that walk into a pit
     distance: tuple[float, float] = (0.3, 1.0)  # [m] the base centre starts this far outside the rim
     speed: tuple[float, float] = (0.4, 1.0)  # [m/s] planar command toward the pit's centre
     hold_s: float = 3.0  # the command points at the pit this long; then the regular commands resume
