@@ -1,11 +1,14 @@
 """How lethal is a blind misstep on the pit course? Walk straight at the target at a fixed speed.
 
     .venv/bin/python diagnostics/straight_walk_in.py [--speeds 0.3,0.5,0.8] [--envs Pits-0] [--course-seed 1]
+        [--pit-depth 0.15,0.3]
 
 A navigator that ignores everything but the target walks each robot straight into its lane's
 first pit (it lies across the straight line) at ``speed``, with the shipped (or ``--loco-policy``)
 locomotion policy. Prints success, fall, in-pit and misstep rates per speed, and the fall share by
-the size of the first pit (quartiles of its circumscribed radius). Not a test and not part of Table I.
+the size of the first pit (quartiles of its circumscribed radius). ``--pit-depth`` redraws the
+course's pit depths in that range (same seed and draws): how deep a pit has to be to trap a blind
+walker. Not a test and not part of Table I.
 """
 
 from __future__ import annotations
@@ -23,6 +26,8 @@ from resnav.eval.metrics import NEVER, first_fall, robot_metrics, summarize
 from resnav.eval.runner import run_episode
 from resnav.eval.settings import env_config, find_checkpoint
 from resnav.navigators.base import NavBatch
+from resnav.terrain.config import CourseConfig, PitConfig
+from resnav.terrain.courses import build_course
 
 
 class StraightAtTarget:
@@ -49,12 +54,17 @@ def main() -> None:
     parser.add_argument("--envs", default="Pits-0")
     parser.add_argument("--course-seed", type=int, default=1, help="1: the validation courses")
     parser.add_argument("--robots", type=int, default=100)
+    parser.add_argument("--pit-depth", default=None, help="[m] low,high: pit depths other than the course's")
     parser.add_argument("--loco-policy", type=Path, default=None, help="TorchScript policy (default: shipped)")
     args = parser.parse_args()
     cfg = EvalConfig(num_robots=args.robots, course_seed=args.course_seed)
     ours = find_checkpoint("ours", 0).parent
     for spec in parse_test_envs(args.envs):
         course = load_course(spec.kind, cfg.lanes, cfg.course_seed)
+        if args.pit_depth is not None:
+            low, high = (float(v) for v in args.pit_depth.split(","))
+            pits = replace(PitConfig(), depth=(low, high))
+            course = build_course(CourseConfig(kind=spec.kind, num_lanes=cfg.lanes, seed=cfg.course_seed, pits=pits))
         first_pit = [course.lane_feature_ids(lane)[0] for lane in range(args.robots)]
         radius = np.array([course.terrain.features[f - 1].shape.radius for f in first_pit])
         for speed in (float(v) for v in args.speeds.split(",")):

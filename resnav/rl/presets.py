@@ -113,6 +113,15 @@ def loco_walk_in() -> tuple[LocomotionEnvCfg, dict]:
     return replace(env, pit_starts=PitStartCfg(share=0.1), pit_walk_ins=walk_ins, rewards=rewards), train
 
 
+def loco_walk_in_shallow() -> tuple[LocomotionEnvCfg, dict]:
+    """``walk_in`` on pits 0.1-0.6 m deep instead of 0.3-0.6 m (a fine-tune of ``walk_in``): a blind
+    walker told to go on can step through a shallow unseen pit, and tracking pays it to learn that;
+    out of a deep one it cannot, and the fall penalty pays it to stop."""
+    env, train = loco_walk_in()
+    terrain = replace(env.terrain, pits=replace(env.terrain.pits, depth=(0.1, 0.6)))
+    return replace(env, terrain=terrain), train
+
+
 def loco_tiny() -> tuple[LocomotionEnvCfg, dict]:
     """A few envs and iterations: smoke tests and CI."""
     env, train = loco_rough()
@@ -237,6 +246,7 @@ PRESETS: dict[str, dict[str, Callable[[], tuple[object, dict]]]] = {
         "recovery": loco_recovery,
         "misstep": loco_misstep,
         "walk_in": loco_walk_in,
+        "walk_in_shallow": loco_walk_in_shallow,
         "tiny": loco_tiny,
     },
     "nav": {
