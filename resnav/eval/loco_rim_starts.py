@@ -67,6 +67,17 @@ def away_from_pit(env: LocomotionEnv) -> torch.Tensor:
     return away
 
 
+def _policy_and_env(policy_path: Path, cfg: LocomotionEnvCfg) -> tuple[torch.jit.ScriptModule, LocomotionEnv]:
+    """The TorchScript policy and a fresh env, seeded with ``cfg.seed``."""
+    torch.manual_seed(cfg.seed)
+    return torch.jit.load(str(policy_path)).eval(), LocomotionEnv(cfg, verbose=False)
+
+
+def _fell(env: LocomotionEnv) -> torch.Tensor:
+    """[N] envs whose episode ended in a fall this step: any termination but leaving the terrain."""
+    return torch.stack([v for k, v in env.termination_reasons.items() if k != "out_of_terrain"]).any(dim=0)
+
+
 @torch.inference_mode()
 def evaluate_rim_starts(
     policy_path: Path,
@@ -81,9 +92,7 @@ def evaluate_rim_starts(
     ``command``: one of ``RIM_COMMANDS`` (see the module doc)."""
     if command not in RIM_COMMANDS:
         raise ValueError(f"unknown rim-start command {command!r}; expected one of {RIM_COMMANDS}")
-    torch.manual_seed(cfg.seed)
-    policy = torch.jit.load(str(policy_path)).eval()
-    env = LocomotionEnv(cfg, verbose=False)
+    policy, env = _policy_and_env(policy_path, cfg)
     rim = env.started_on_rim.clone()
     if not rim.any():
         raise ValueError(f"no env started on a pit rim: terrain row {cfg.fixed_level} has no pit tiles")
@@ -99,7 +108,7 @@ def evaluate_rim_starts(
         if pointed:  # re-expressed each step, so the robot keeps its world direction as it turns
             env.command.point(rim & ~ended, direction, speed, env.base_yaw)
         obs, _, dones, _ = env.step(policy(obs["actor"]))
-        failed = torch.stack([v for k, v in env.termination_reasons.items() if k != "out_of_terrain"]).any(dim=0)
+        failed = _fell(env)
         fell |= dones & failed & ~ended
         ended |= dones
     distance = (env.state.base_pos_w[:, :2] - start).norm(dim=1)
@@ -137,9 +146,7 @@ def evaluate_walk_ins(
 
     A walk-in robot *missteps* when a foot goes more than ``misstep_depth`` below the pit-filled
     ground; it *falls* as a navigation robot does (base within 0.25 m of that ground, or tipped)."""
-    torch.manual_seed(cfg.seed)
-    policy = torch.jit.load(str(policy_path)).eval()
-    env = LocomotionEnv(cfg, verbose=False)
+    policy, env = _policy_and_env(policy_path, cfg)
     walk_in = env.started_walk_in.clone()
     if not walk_in.any():
         raise ValueError(f"no env walks into a pit: terrain row {cfg.fixed_level} has no pit tiles")
@@ -150,7 +157,7 @@ def evaluate_walk_ins(
     for _ in trange(math.ceil(duration_s / env.step_dt), desc="eval walk-ins", disable=not progress):
         obs, _, dones, _ = env.step(policy(obs["actor"]))
         misstep |= ~ended & (deepest_foot(env) > misstep_depth)
-        failed = torch.stack([v for k, v in env.termination_reasons.items() if k != "out_of_terrain"]).any(dim=0)
+        failed = _fell(env)
         fell |= dones & failed & ~ended
         misstep |= fell  # a robot that fell into the pit stepped into it
         ended |= dones
