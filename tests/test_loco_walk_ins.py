@@ -156,3 +156,9 @@ def test_the_fall_penalty_survives_the_clipping_of_negative_totals():
     assert torch.allclose(total, torch.tensor([-5.0, 0.0, 0.0]))
     unclipped = RewardManager({**terms, "fall": RewTerm(rew.fall, -5.0)}, env, env.step_dt, True).compute(env)
     assert torch.allclose(unclipped, torch.zeros(3)), "clipped with the rest, the penalty would vanish"
+
+
+def test_walk_in_eval_episodes_end_as_navigation_episodes():
+    terms = small_eval_cfg().terminations
+    assert "base_contact" not in terms, "a belly on the rim is no fall in the navigation env either"
+    assert {"base_below_ground", "bad_orientation"} <= set(terms)

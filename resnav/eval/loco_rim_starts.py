@@ -132,10 +132,14 @@ def evaluate_rim_starts(
 def walk_in_env_cfg(num_envs: int = 64, seed: int = 0, level: int = 6, duration_s: float = 4.0) -> LocomotionEnvCfg:
     """``rim_start_env_cfg`` with walk-in starts instead: every reset on a pit tile starts 0.5-1.2 m
     outside the rim of an unseen pit (all four feet clear of it), facing it, commanded toward it for
-    the whole episode."""
+    the whole episode. It ends as a navigation episode does (the ``misstep`` preset's terminations:
+    no base contact, a base within 0.25 m of the pit-filled ground, tipping over)."""
     cfg = rim_start_env_cfg(num_envs, seed, level, duration_s)
+    misstep, _ = get_preset("loco", "misstep")
     walk_ins = PitWalkInCfg(share=1.0, distance=(0.5, 1.2), hold_s=duration_s + 1.0)
-    return replace(cfg, pit_starts=replace(cfg.pit_starts, share=0.0), pit_walk_ins=walk_ins)
+    return replace(
+        cfg, pit_starts=replace(cfg.pit_starts, share=0.0), pit_walk_ins=walk_ins, terminations=misstep.terminations
+    )
 
 
 @torch.inference_mode()
