@@ -290,7 +290,10 @@ class LocomotionEnv(VecEnv):
             self.rim_pit[env_ids] = pit
         self.command.resample(env_ids)
         self.walk_in_steps_left[env_ids] = torch.where(walk_in, round(self.cfg.pit_walk_ins.hold_s / self.step_dt), 0)
-        self._hold_walk_in_commands(advance=False)
+        if walk_in.any():
+            fresh = torch.zeros(self.num_envs, dtype=torch.bool, device=self.device)
+            fresh[env_ids] = walk_in
+            self.command.point(fresh, self.walk_in_dir_w, self.walk_in_speed, self.base_yaw)
         self.spawn_xy[env_ids] = spawn[:, :2]
         self.commanded_distance[env_ids] = 0.0
         self.episode_length_buf[env_ids] = 0
@@ -316,15 +319,14 @@ class LocomotionEnv(VecEnv):
         self.walk_in_speed[env_ids] = torch.where(walk_in, speed, 0.0)
         return torch.atan2(direction[:, 1], direction[:, 0]) + noise
 
-    def _hold_walk_in_commands(self, advance: bool = True) -> None:
+    def _hold_walk_in_commands(self) -> None:
         """Walk-in envs keep commanding their pit's direction for ``hold_s``; then a regular command."""
         holding = self.walk_in_steps_left > 0
         if not holding.any():
             return
         self.command.point(holding, self.walk_in_dir_w, self.walk_in_speed, self.base_yaw)
-        if advance:
-            self.walk_in_steps_left -= holding.long()
-            self.command.resample(torch.nonzero(holding & (self.walk_in_steps_left == 0)).flatten())
+        self.walk_in_steps_left -= holding.long()
+        self.command.resample(torch.nonzero(holding & (self.walk_in_steps_left == 0)).flatten())
 
     def _push(self) -> None:
         self.push_timer -= self.step_dt
