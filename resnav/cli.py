@@ -146,6 +146,14 @@ def _ship_nav(args: argparse.Namespace) -> int:
     return 0
 
 
+def _average(args: argparse.Namespace) -> int:
+    from resnav.rl.averaging import average_run
+
+    target = average_run(args.run_dir, args.out, args.first, args.last, args.every)
+    print(f"wrote {target}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="resnav", description="Resilient legged local navigation.")
     groups = parser.add_subparsers(dest="group", required=True)
@@ -275,6 +283,14 @@ def build_parser() -> argparse.ArgumentParser:
     ship_nav.add_argument("--checkpoint", type=Path, default=None, help="default: the run's latest")
     ship_nav.add_argument("--out", type=Path, default=None, help="default: checkpoints/navigation/<setting>/seed_<k>")
     ship_nav.set_defaults(func=_ship_nav)
+
+    average = groups.add_parser("average", help="average a navigation run's checkpoints into one (a model soup)")
+    average.add_argument("--run-dir", type=Path, required=True, help="e.g. logs/nav_ours_seed0")
+    average.add_argument("--first", type=int, required=True, help="first iteration of the window")
+    average.add_argument("--last", type=int, default=None, help="last iteration of the window (default: the latest)")
+    average.add_argument("--every", type=int, default=1, help="take every k-th saved checkpoint of the window")
+    average.add_argument("--out", type=Path, required=True, help="a fresh folder; select and ship take it as a run")
+    average.set_defaults(func=_average)
 
     terrain = groups.add_parser("terrain", help="terrain pictures").add_subparsers(dest="command", required=True)
     preview = terrain.add_parser("preview", help="PNG of the training terrain and the test courses")

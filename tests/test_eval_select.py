@@ -1,13 +1,16 @@
-"""``resnav eval select``: every checkpoint of a run on held-out validation courses, and the pick."""
+"""``resnav eval select``: every checkpoint of a run on held-out validation courses, and the pick;
+``resnav average``: the mean of a run's checkpoints, which select and ship take as a run."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 import pytest
+import torch
 
 from resnav.cli import main
 from resnav.eval.select import best_iteration
+from resnav.rl.averaging import AVERAGED_PARTS, average_checkpoints, average_run
 
 
 @pytest.fixture(scope="module")
@@ -58,3 +61,61 @@ def test_best_iteration_takes_the_highest_mean_and_the_earliest_on_a_tie() -> No
         {"iteration": 30, "success_rate": 0.6},
     ]
     assert best_iteration(rows) == (10, pytest.approx(0.7))
+
+
+def test_average_writes_the_mean_checkpoint_that_select_and_ship_take_as_a_run(tiny_run: Path, tmp_path: Path) -> None:
+    soup = tmp_path / "soup"
+    assert main(["average", "--run-dir", str(tiny_run), "--first", "0", "--out", str(soup)]) == 0
+    first, last, mean = (
+        torch.load(p, weights_only=False)
+        for p in (tiny_run / "model_0.pt", tiny_run / "model_1.pt", soup / "model_1.pt")
+    )
+    assert mean["infos"]["averaged_iterations"] == [0, 1]
+    assert sorted(p.name for p in soup.glob("config*.yaml")) == sorted(p.name for p in tiny_run.glob("config*.yaml"))
+    moved = 0
+    for part in ("actor_state_dict", "critic_state_dict"):
+        for key, value in mean[part].items():
+            if key.endswith(".count"):
+                assert torch.equal(value, last[part][key])
+            elif not key.endswith("._std"):  # checked against the mean variance below
+                assert torch.allclose(value, (first[part][key] + last[part][key]) / 2, atol=1e-6), key
+                moved += int(not torch.allclose(value, last[part][key]))
+        assert torch.allclose(mean[part]["obs_normalizer._std"], mean[part]["obs_normalizer._var"].sqrt())
+    assert moved > 0  # the two iterations differ, so the mean is neither of them
+    assert main(select_args(soup, tmp_path / "selection")) == 0
+    assert "| 1 **best**" in (tmp_path / "selection" / "selection.md").read_text()
+    assert (
+        main(
+            [
+                "ship",
+                "nav",
+                "--run-dir",
+                str(soup),
+                "--setting",
+                "tiny",
+                "--seed",
+                "0",
+                "--out",
+                str(tmp_path / "shipped"),
+            ]
+        )
+        == 0
+    )
+    assert (tmp_path / "shipped" / "model_1.pt").is_file()
+
+
+def test_average_refuses_a_short_window_a_used_folder_and_mismatched_checkpoints(
+    tiny_run: Path, tmp_path: Path
+) -> None:
+    with pytest.raises(ValueError, match="1 checkpoint"):
+        average_run(tiny_run, tmp_path / "a", first=1)
+    with pytest.raises(FileExistsError, match="already holds"):
+        average_run(tiny_run, tiny_run, first=0)
+    with pytest.raises(FileNotFoundError, match="does not exist"):
+        average_run(tmp_path / "missing", tmp_path / "b", first=0)
+    small = {part: {"w": torch.zeros(2)} for part in AVERAGED_PARTS}
+    large = {part: {"w": torch.zeros(3)} for part in AVERAGED_PARTS}
+    with pytest.raises(ValueError, match="shape"):
+        average_checkpoints([small, large])
+    with pytest.raises(ValueError, match="at least 2"):
+        average_checkpoints([small])
