@@ -61,7 +61,15 @@ def _eval_loco(args: argparse.Namespace) -> int:
     if args.rim_command != "random" and not args.rim_starts:
         raise SystemExit("--rim-command: only with --rim-starts")
     return eval_loco_main(
-        args.checkpoint, args.envs, args.seed, args.level, args.json, args.rim_starts, args.rim_command, args.walk_ins
+        args.checkpoint,
+        args.envs,
+        args.seed,
+        args.level,
+        args.json,
+        args.rim_starts,
+        args.rim_command,
+        args.walk_ins,
+        args.back_out,
     )
 
 
@@ -232,6 +240,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     eval_loco.add_argument(
         "--walk-ins", action="store_true", help="walking into an unseen pit (misstep, fall rates) instead of tracking"
+    )
+    eval_loco.add_argument(
+        "--back-out", action="store_true", help="walk-ins: after 2.5 s toward the pit, back away from it for 3 s"
     )
     eval_loco.add_argument("--json", action="store_true", help="print one JSON object")
     eval_loco.set_defaults(func=_eval_loco)

@@ -26,7 +26,7 @@ LEVEL = 2  # the top row of the small terrain: pits on every pit tile
 HOLD_S = 0.2
 
 
-def small_env(share: float = 1.0, curriculum: bool = False) -> LocomotionEnv:
+def small_env(share: float = 1.0, curriculum: bool = False, back_out_s: float = 0.0) -> LocomotionEnv:
     cfg, _ = get_preset("loco", "walk_in")
     cfg = replace(
         cfg,
@@ -35,7 +35,7 @@ def small_env(share: float = 1.0, curriculum: bool = False) -> LocomotionEnv:
         fixed_level=None if curriculum else LEVEL,
         max_init_level=LEVEL,
         pit_starts=replace(cfg.pit_starts, share=0.0),
-        pit_walk_ins=replace(cfg.pit_walk_ins, share=share, hold_s=HOLD_S),
+        pit_walk_ins=replace(cfg.pit_walk_ins, share=share, hold_s=HOLD_S, back_out_s=back_out_s),
         push_velocity=0.0,
         nthread=2,
     )
@@ -93,6 +93,32 @@ def test_the_walk_in_command_holds_its_world_direction_then_regular_commands_res
     assert not torch.allclose(world_command(env)[ongoing], first[ongoing[walk]], atol=1e-3), "a fresh command"
 
 
+def test_a_back_out_phase_then_commands_the_opposite_direction_before_regular_commands_resume():
+    back_out_s = 0.1
+    env = small_env(back_out_s=back_out_s)
+    walk = env.started_walk_in
+    toward = world_command(env)[walk].clone()
+    toward /= toward.norm(dim=1, keepdim=True)
+    hold, back = round(HOLD_S / env.step_dt), round(back_out_s / env.step_dt)
+    zeros = torch.zeros(env.num_envs, env.num_actions)
+    with torch.inference_mode():
+        for _ in range(hold):
+            env.step(zeros)
+        ongoing = walk & (env.episode_length_buf == hold)
+        assert ongoing.any() and (env.back_out_steps_left[ongoing] == back).all()
+        for _ in range(back - 1):
+            env.step(zeros)
+            away = world_command(env)[ongoing]
+            speed = away.norm(dim=1)
+            low, high = env.cfg.pit_walk_ins.back_out_speed
+            assert ((speed >= low - 1e-5) & (speed <= high + 1e-5)).all()
+            assert torch.allclose(away / speed[:, None], -toward[ongoing[walk]], atol=1e-4), "away from the pit"
+        env.step(zeros)
+    assert (env.back_out_steps_left == 0).all() and (env.walk_in_steps_left == 0).all()
+    fresh = world_command(env)[ongoing]
+    assert not torch.allclose(fresh, away, atol=1e-3), "a regular command after the back-out"
+
+
 def test_walk_in_episodes_leave_the_curriculum_alone():
     env = small_env(curriculum=True)
     before = env.curriculum.levels.clone()
@@ -112,8 +138,8 @@ class Statue(torch.nn.Module):
         return torch.zeros(obs.shape[0], 12)
 
 
-def small_eval_cfg(pits: Ramp | None = None):
-    cfg = walk_in_env_cfg(num_envs=16, seed=3, level=LEVEL)
+def small_eval_cfg(pits: Ramp | None = None, duration_s: float = 4.0, back_out_s: float = 0.0):
+    cfg = walk_in_env_cfg(num_envs=16, seed=3, level=LEVEL, duration_s=duration_s, back_out_s=back_out_s)
     return replace(cfg, terrain=small_pit_terrain(cfg.terrain, pits), nthread=2)
 
 
@@ -125,7 +151,20 @@ def test_the_walking_policy_steps_into_the_pits_and_a_statue_does_not(tmp_path: 
     path = tmp_path / "statue.pt"
     torch.jit.script(Statue()).save(str(path))
     statue = evaluate_walk_ins(path, small_eval_cfg(), duration_s=2.5, progress=False)
-    assert statue["misstep_rate"] == 0.0 and statue["fall_rate"] == 0.0, statue
+    assert statue["misstep_rate"] == 0.0 and statue["fall_rate"] == 0.0 and statue["stuck_rate"] == 0.0, statue
+
+
+def test_the_back_out_eval_counts_the_robots_left_in_a_pit():
+    cfg = small_eval_cfg(duration_s=3.0, back_out_s=1.5)
+    assert cfg.pit_walk_ins.hold_s == 1.5 and cfg.pit_walk_ins.back_out_speed == (0.5, 0.5)
+    walker = evaluate_walk_ins(SHIPPED_POLICY_DIR / "policy.pt", cfg, duration_s=3.0, progress=False)
+    assert walker["misstep_rate"] >= 0.75, walker
+    stepped = walker["misstep_rate"]
+    out_of_pit = walker["out_of_pit_after_misstep_rate"] * stepped
+    # every robot that stepped in ends fallen, off the terrain, stuck or out of the pit
+    assert walker["fall_rate"] + walker["stuck_rate"] + out_of_pit <= stepped + walker["left_terrain_rate"] + 1e-6
+    with pytest.raises(ValueError, match=r"back_out_s must be in \[0, duration_s = 3.0\), got 3.0"):
+        walk_in_env_cfg(duration_s=3.0, back_out_s=3.0)
 
 
 def test_walk_ins_need_pits_and_a_valid_share():
@@ -135,6 +174,10 @@ def test_walk_ins_need_pits_and_a_valid_share():
         PitWalkInCfg(share=1.5)
     with pytest.raises(ValueError, match=r"PitWalkInCfg\.distance"):
         PitWalkInCfg(distance=(1.0, 0.3))
+    with pytest.raises(ValueError, match=r"PitWalkInCfg\.back_out_s must be >= 0, got -1"):
+        PitWalkInCfg(back_out_s=-1.0)
+    with pytest.raises(ValueError, match=r"PitWalkInCfg\.back_out_speed"):
+        PitWalkInCfg(back_out_speed=(0.0, 0.5))
 
 
 def test_the_fall_penalty_survives_the_clipping_of_negative_totals():

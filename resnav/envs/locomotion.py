@@ -173,6 +173,8 @@ class LocomotionEnv(VecEnv):
         self.walk_in_dir_w = torch.zeros(self.num_envs, 2, device=self.device)  # unit vector toward its pit
         self.walk_in_speed = torch.zeros(self.num_envs, device=self.device)
         self.walk_in_steps_left = torch.zeros(self.num_envs, dtype=torch.long, device=self.device)
+        self.back_out_speed = torch.zeros(self.num_envs, device=self.device)
+        self.back_out_steps_left = torch.zeros(self.num_envs, dtype=torch.long, device=self.device)
 
         # Buffers read by the MDP terms.
         self.default_joint_pos = torch.tensor(DEFAULT_JOINT_POS, dtype=torch.float32, device=self.device)
@@ -290,6 +292,7 @@ class LocomotionEnv(VecEnv):
             self.rim_pit[env_ids] = pit
         self.command.resample(env_ids)
         self.walk_in_steps_left[env_ids] = torch.where(walk_in, round(self.cfg.pit_walk_ins.hold_s / self.step_dt), 0)
+        self.back_out_steps_left[env_ids] = 0
         if walk_in.any():
             fresh = torch.zeros(self.num_envs, dtype=torch.bool, device=self.device)
             fresh[env_ids] = walk_in
@@ -315,18 +318,32 @@ class LocomotionEnv(VecEnv):
         noise = walk.yaw_noise * (2 * torch.rand(n, generator=self.gen, device=self.device) - 1)
         low, high = walk.speed
         speed = low + (high - low) * torch.rand(n, generator=self.gen, device=self.device)
+        low, high = walk.back_out_speed
+        back = low + (high - low) * torch.rand(n, generator=self.gen, device=self.device)
         self.walk_in_dir_w[env_ids] = torch.where(walk_in[:, None], direction, 0.0)
         self.walk_in_speed[env_ids] = torch.where(walk_in, speed, 0.0)
+        self.back_out_speed[env_ids] = torch.where(walk_in, back, 0.0)
         return torch.atan2(direction[:, 1], direction[:, 0]) + noise
 
     def _hold_walk_in_commands(self) -> None:
-        """Walk-in envs keep commanding their pit's direction for ``hold_s``; then a regular command."""
-        holding = self.walk_in_steps_left > 0
-        if not holding.any():
+        """Walk-in envs keep commanding their pit's direction for ``hold_s``, then (``back_out_s``)
+        the opposite direction; then a regular command."""
+        holding, backing = self.walk_in_steps_left > 0, self.back_out_steps_left > 0
+        if not (holding | backing).any():
             return
         self.command.point(holding, self.walk_in_dir_w, self.walk_in_speed, self.base_yaw)
+        self.command.point(backing, -self.walk_in_dir_w, self.back_out_speed, self.base_yaw)
         self.walk_in_steps_left -= holding.long()
-        self.command.resample(torch.nonzero(holding & (self.walk_in_steps_left == 0)).flatten())
+        self.back_out_steps_left -= backing.long()
+        walked_in = holding & (self.walk_in_steps_left == 0)
+        back_out_steps = round(self.cfg.pit_walk_ins.back_out_s / self.step_dt)
+        if back_out_steps > 0:
+            self.back_out_steps_left[walked_in] = back_out_steps
+            self.command.point(walked_in, -self.walk_in_dir_w, self.back_out_speed, self.base_yaw)
+            finished = backing & (self.back_out_steps_left == 0)
+        else:
+            finished = walked_in
+        self.command.resample(torch.nonzero(finished).flatten())
 
     def _push(self) -> None:
         self.push_timer -= self.step_dt

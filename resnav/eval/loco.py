@@ -103,20 +103,25 @@ def main(
     rim_starts: bool = False,
     rim_command: str = "random",
     walk_ins: bool = False,
+    back_out: bool = False,
 ) -> int:
     """Velocity tracking (row 5 by default) or, with ``rim_starts``, recovery from pit rims (row 6),
     commanded in a random direction or away from / toward the pit (``rim_command``), or, with
-    ``walk_ins``, walking into unseen pits (row 6)."""
+    ``walk_ins``, walking into unseen pits (row 6), and with ``back_out`` backing out of them."""
     path = Path(checkpoint) if checkpoint else SHIPPED_POLICY_DIR / "policy.pt"
     if not path.exists():
         raise SystemExit(f"no locomotion policy at {path}; train one (`resnav train loco`) or pass --checkpoint")
     if rim_starts and walk_ins:
         raise SystemExit("--rim-starts and --walk-ins: choose one")
+    if back_out and not walk_ins:
+        raise SystemExit("--back-out: only with --walk-ins")
     if walk_ins:
         from resnav.eval.loco_rim_starts import evaluate_walk_ins, walk_in_env_cfg
 
-        cfg = walk_in_env_cfg(num_envs, seed, 6 if level is None else level)
-        result = evaluate_walk_ins(path, cfg, progress=not as_json)
+        duration_s, back_out_s = (5.5, 3.0) if back_out else (4.0, 0.0)
+        cfg = walk_in_env_cfg(num_envs, seed, 6 if level is None else level, duration_s, back_out_s)
+        result = evaluate_walk_ins(path, cfg, duration_s, progress=not as_json)
+        result["back_out_s"] = back_out_s
     elif rim_starts:
         from resnav.eval.loco_rim_starts import evaluate_rim_starts, rim_start_env_cfg
 

@@ -11,7 +11,9 @@ pit's centre or toward it, fixed in the world and kept at the drawn speed, witho
 a navigator that backs off after the misstep, or one that walks on, asks of the locomotion policy.
 
 ``--walk-ins`` measures the misstep itself: every robot on a pit tile starts 0.5-1.2 m short of an
-unseen pit, facing it, and is told to walk on toward its centre (``evaluate_walk_ins``).
+unseen pit, facing it, and is told to walk on toward its centre (``evaluate_walk_ins``); with
+``--back-out`` it is told, after 2.5 s, to back away from the pit for 3 s, as a navigator that
+sensed the misstep would.
 """
 
 from __future__ import annotations
@@ -129,14 +131,22 @@ def evaluate_rim_starts(
     }
 
 
-def walk_in_env_cfg(num_envs: int = 64, seed: int = 0, level: int = 6, duration_s: float = 4.0) -> LocomotionEnvCfg:
+def walk_in_env_cfg(
+    num_envs: int = 64, seed: int = 0, level: int = 6, duration_s: float = 4.0, back_out_s: float = 0.0
+) -> LocomotionEnvCfg:
     """``rim_start_env_cfg`` with walk-in starts instead: every reset on a pit tile starts 0.5-1.2 m
     outside the rim of an unseen pit (all four feet clear of it), facing it, commanded toward it for
-    the whole episode. It ends as a navigation episode does (the ``misstep`` preset's terminations:
-    no base contact, a base within 0.25 m of the pit-filled ground, tipping over)."""
+    the whole episode or, with ``back_out_s``, for all but its last ``back_out_s``, which command
+    0.5 m/s away from the pit. It ends as a navigation episode does (the ``misstep`` preset's
+    terminations: no base contact, a base within 0.25 m of the pit-filled ground, tipping over)."""
+    if not 0.0 <= back_out_s < duration_s:
+        raise ValueError(f"back_out_s must be in [0, duration_s = {duration_s}), got {back_out_s}")
     cfg = rim_start_env_cfg(num_envs, seed, level, duration_s)
     misstep, _ = get_preset("loco", "misstep")
-    walk_ins = PitWalkInCfg(share=1.0, distance=(0.5, 1.2), hold_s=duration_s + 1.0)
+    hold_s = duration_s - back_out_s if back_out_s > 0 else duration_s + 1.0
+    walk_ins = PitWalkInCfg(
+        share=1.0, distance=(0.5, 1.2), hold_s=hold_s, back_out_s=back_out_s + 1.0, back_out_speed=(0.5, 0.5)
+    )
     return replace(
         cfg, pit_starts=replace(cfg.pit_starts, share=0.0), pit_walk_ins=walk_ins, terminations=misstep.terminations
     )
@@ -149,7 +159,9 @@ def evaluate_walk_ins(
     """Roll out the first episode of every env for ``duration_s``; shares are over walk-in starts.
 
     A walk-in robot *missteps* when a foot goes more than ``misstep_depth`` below the pit-filled
-    ground; it *falls* as a navigation robot does (base within 0.25 m of that ground, or tipped)."""
+    ground; it *falls* as a navigation robot does (base within 0.25 m of that ground, or tipped);
+    it is *stuck* when it is upright at the end with a foot still that deep, and *out of the pit*
+    after a misstep when it is upright at the end with every foot above that depth."""
     policy, env = _policy_and_env(policy_path, cfg)
     walk_in = env.started_walk_in.clone()
     if not walk_in.any():
@@ -165,6 +177,8 @@ def evaluate_walk_ins(
         fell |= dones & failed & ~ended
         misstep |= fell  # a robot that fell into the pit stepped into it
         ended |= dones
+    deep_at_end = deepest_foot(env) > misstep_depth
+    upright = ~ended
     count = int(walk_in.sum())
     stepped = misstep & walk_in
     return {
@@ -172,6 +186,10 @@ def evaluate_walk_ins(
         "misstep_rate": float(stepped.sum() / count),
         "fall_rate": float(fell[walk_in].float().mean()),
         "fall_after_misstep_rate": float(fell[stepped].float().mean()) if stepped.any() else float("nan"),
+        "stuck_rate": float((upright & deep_at_end)[walk_in].float().mean()),
+        "out_of_pit_after_misstep_rate": (
+            float((upright & ~deep_at_end)[stepped].float().mean()) if stepped.any() else float("nan")
+        ),
         "left_terrain_rate": float((ended & ~fell)[walk_in].float().mean()),
         "envs": env.num_envs,
         "level": cfg.fixed_level,

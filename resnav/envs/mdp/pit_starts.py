@@ -8,7 +8,9 @@ robot, so its foot scan shows flat ground over the hole.
 
 Walk-in starts (``PitWalkInCfg``) are the misstep a navigator causes: the robot starts
 ``distance`` outside the rim of an unseen pit, facing it, and is commanded toward it for
-``hold_s``, so it walks into the hole at speed.
+``hold_s``, so it walks into the hole at speed. With ``back_out_s`` the command then points away
+from the pit: what a navigator asks after it has sensed the misstep, and the only way out of a
+hole that is too deep to cross.
 """
 
 from __future__ import annotations
@@ -38,12 +40,20 @@ class PitWalkInCfg:
     speed: tuple[float, float] = (0.4, 1.0)  # [m/s] planar command toward the pit's centre
     hold_s: float = 3.0  # the command points at the pit this long; then the regular commands resume
     yaw_noise: float = 0.3  # [rad] start yaw about facing the pit's centre
+    back_out_s: float = 0.0  # after hold_s the command points away from the pit this long (0: off)
+    back_out_speed: tuple[float, float] = (0.3, 0.8)  # [m/s] planar command away from the pit's centre
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.share <= 1.0:
             raise ValueError(f"PitWalkInCfg.share must be in [0, 1], got {self.share}")
         if not 0.0 <= self.distance[0] < self.distance[1]:
             raise ValueError(f"PitWalkInCfg.distance must be (near, far) with 0 <= near < far, got {self.distance}")
+        if self.back_out_s < 0.0:
+            raise ValueError(f"PitWalkInCfg.back_out_s must be >= 0, got {self.back_out_s}")
+        if not 0.0 < self.back_out_speed[0] <= self.back_out_speed[1]:
+            raise ValueError(
+                f"PitWalkInCfg.back_out_speed must be (low, high) with 0 < low <= high, got {self.back_out_speed}"
+            )
 
     def candidates(self) -> PitStartCfg:
         """The start band as rim-start candidates: signed distance in [distance[0], distance[1]]."""
