@@ -122,6 +122,17 @@ def loco_walk_in_shallow() -> tuple[LocomotionEnvCfg, dict]:
     return replace(env, terrain=terrain), train
 
 
+def loco_back_out() -> tuple[LocomotionEnvCfg, dict]:
+    """``walk_in_shallow`` whose walk-ins back out (a fine-tune of ``walk_in_shallow``): half the
+    pit-tile resets that do not start on a rim walk toward an unseen pit for 2 s, then are told to
+    back away from it at 0.3-0.8 m/s for 3 s. A robot with a foot in an unseen hole that is told
+    to back off must lift that foot higher than its scan says it needs to; the navigation policy
+    can only ask for that, the locomotion policy has to do it."""
+    env, train = loco_walk_in_shallow()
+    walk_ins = replace(env.pit_walk_ins, share=0.5, hold_s=2.0, back_out_s=3.0, back_out_speed=(0.3, 0.8))
+    return replace(env, pit_walk_ins=walk_ins), train
+
+
 def loco_tiny() -> tuple[LocomotionEnvCfg, dict]:
     """A few envs and iterations: smoke tests and CI."""
     env, train = loco_rough()
@@ -247,6 +258,7 @@ PRESETS: dict[str, dict[str, Callable[[], tuple[object, dict]]]] = {
         "misstep": loco_misstep,
         "walk_in": loco_walk_in,
         "walk_in_shallow": loco_walk_in_shallow,
+        "back_out": loco_back_out,
         "tiny": loco_tiny,
     },
     "nav": {
