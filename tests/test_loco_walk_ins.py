@@ -205,3 +205,11 @@ def test_walk_in_eval_episodes_end_as_navigation_episodes():
     terms = small_eval_cfg().terminations
     assert "base_contact" not in terms, "a belly on the rim is no fall in the navigation env either"
     assert {"base_below_ground", "bad_orientation"} <= set(terms)
+
+
+def test_the_back_out_preset_backs_walk_ins_out_and_charges_a_hanging_foot_after_the_clipping():
+    cfg, _ = get_preset("loco", "back_out")
+    assert cfg.pit_walk_ins.back_out_s > 0 and cfg.pit_walk_ins.share > 0
+    foot = cfg.rewards["foot_in_pit"]
+    assert foot.weight < 0 and foot.after_clip, "clipped with the rest, a stuck robot would not feel it"
+    assert "foot_in_pit" not in get_preset("loco", "walk_in_shallow")[0].rewards

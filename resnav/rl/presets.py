@@ -127,10 +127,16 @@ def loco_back_out() -> tuple[LocomotionEnvCfg, dict]:
     pit-tile resets that do not start on a rim walk toward an unseen pit for 2 s, then are told to
     back away from it at 0.3-0.8 m/s for 3 s. A robot with a foot in an unseen hole that is told
     to back off must lift that foot higher than its scan says it needs to; the navigation policy
-    can only ask for that, the locomotion policy has to do it."""
+    can only ask for that, the locomotion policy has to do it.
+
+    A foot hanging more than 0.1 m in a pit costs 2 per metre and second (``foot_in_pit``), added
+    after the clipping like the fall penalty: a stuck robot tracks badly, its step totals clip to 0,
+    and a penalty clipped with them would vanish exactly when it should teach the lift. The first
+    run of this preset trained iterations 2081-2260 without it."""
     env, train = loco_walk_in_shallow()
     walk_ins = replace(env.pit_walk_ins, share=0.5, hold_s=2.0, back_out_s=3.0, back_out_speed=(0.3, 0.8))
-    return replace(env, pit_walk_ins=walk_ins), train
+    rewards = {**env.rewards, "foot_in_pit": RewTerm(nav_rew.foot_in_pit, -2.0, after_clip=True)}
+    return replace(env, pit_walk_ins=walk_ins, rewards=rewards), train
 
 
 def loco_tiny() -> tuple[LocomotionEnvCfg, dict]:
