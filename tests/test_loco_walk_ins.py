@@ -157,6 +157,7 @@ def test_the_walking_policy_steps_into_the_pits_and_a_statue_does_not(tmp_path: 
 def test_the_back_out_eval_counts_the_robots_left_in_a_pit():
     cfg = small_eval_cfg(duration_s=3.0, back_out_s=1.5)
     assert cfg.pit_walk_ins.hold_s == 1.5 and cfg.pit_walk_ins.back_out_speed == (0.5, 0.5)
+    assert small_eval_cfg().pit_walk_ins.back_out_s == 0.0, "no back-out phase unless asked for"
     walker = evaluate_walk_ins(SHIPPED_POLICY_DIR / "policy.pt", cfg, duration_s=3.0, progress=False)
     assert walker["misstep_rate"] >= 0.75, walker
     stepped = walker["misstep_rate"]

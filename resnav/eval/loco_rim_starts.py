@@ -143,9 +143,12 @@ def walk_in_env_cfg(
         raise ValueError(f"back_out_s must be in [0, duration_s = {duration_s}), got {back_out_s}")
     cfg = rim_start_env_cfg(num_envs, seed, level, duration_s)
     misstep, _ = get_preset("loco", "misstep")
-    hold_s = duration_s - back_out_s if back_out_s > 0 else duration_s + 1.0
+    if back_out_s > 0:  # toward the pit, then away from it past the end of the episode
+        hold_s, back_out_s = duration_s - back_out_s, back_out_s + 1.0
+    else:
+        hold_s = duration_s + 1.0
     walk_ins = PitWalkInCfg(
-        share=1.0, distance=(0.5, 1.2), hold_s=hold_s, back_out_s=back_out_s + 1.0, back_out_speed=(0.5, 0.5)
+        share=1.0, distance=(0.5, 1.2), hold_s=hold_s, back_out_s=back_out_s, back_out_speed=(0.5, 0.5)
     )
     return replace(
         cfg, pit_starts=replace(cfg.pit_starts, share=0.0), pit_walk_ins=walk_ins, terminations=misstep.terminations

@@ -3,7 +3,7 @@
 Successive checkpoints of a navigation run differ far more on the validation courses than their
 training statistics do (Ours, iterations 290-460 saved every 10: Pits-50 22-60 %, Obstacles-50
 60-97 %). The mean of a window of them (a "model soup" or stochastic weight average of one run) is
-steadier than any single one. The averaged checkpoint is an ordinary rsl-rl checkpoint, written
+steadier than its members. The averaged checkpoint is an ordinary rsl-rl checkpoint, written
 with the run's configs into a fresh folder, so ``resnav eval select`` and ``resnav ship nav`` take
 that folder as a run directory.
 """
