@@ -84,19 +84,8 @@ def test_average_writes_the_mean_checkpoint_that_select_and_ship_take_as_a_run(t
     assert moved > 0  # the two iterations differ, so the mean is neither of them
     assert main(select_args(soup, tmp_path / "selection")) == 0
     assert "| 1 **best**" in (tmp_path / "selection" / "selection.md").read_text()
-    ship = [
-        "ship",
-        "nav",
-        "--run-dir",
-        str(soup),
-        "--setting",
-        "tiny",
-        "--seed",
-        "0",
-        "--out",
-        str(tmp_path / "shipped"),
-    ]
-    assert main(ship) == 0
+    shipped = str(tmp_path / "shipped")
+    assert main(["ship", "nav", "--run-dir", str(soup), "--setting", "tiny", "--seed", "0", "--out", shipped]) == 0
     assert (tmp_path / "shipped" / "model_1.pt").is_file()
 
 
