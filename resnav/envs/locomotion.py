@@ -331,18 +331,19 @@ class LocomotionEnv(VecEnv):
         holding, backing = self.walk_in_steps_left > 0, self.back_out_steps_left > 0
         if not (holding | backing).any():
             return
-        self.command.point(holding, self.walk_in_dir_w, self.walk_in_speed, self.base_yaw)
-        self.command.point(backing, -self.walk_in_dir_w, self.back_out_speed, self.base_yaw)
         self.walk_in_steps_left -= holding.long()
         self.back_out_steps_left -= backing.long()
         walked_in = holding & (self.walk_in_steps_left == 0)
+        finished = backing & (self.back_out_steps_left == 0)
         back_out_steps = round(self.cfg.pit_walk_ins.back_out_s / self.step_dt)
         if back_out_steps > 0:
             self.back_out_steps_left[walked_in] = back_out_steps
-            self.command.point(walked_in, -self.walk_in_dir_w, self.back_out_speed, self.base_yaw)
-            finished = backing & (self.back_out_steps_left == 0)
         else:
-            finished = walked_in
+            finished |= walked_in
+        away = self.back_out_steps_left > 0
+        direction = torch.where(away[:, None], -self.walk_in_dir_w, self.walk_in_dir_w)
+        speed = torch.where(away, self.back_out_speed, self.walk_in_speed)
+        self.command.point(away | (self.walk_in_steps_left > 0), direction, speed, self.base_yaw)
         self.command.resample(torch.nonzero(finished).flatten())
 
     def _push(self) -> None:

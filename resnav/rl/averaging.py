@@ -70,8 +70,8 @@ def average_run(run_dir: Path, out_dir: Path, first: int, last: int | None = Non
     if len(window) < 2:
         found = [it for it, _ in checkpoints_in(run_dir)]
         raise ValueError(f"{run_dir} has {len(window)} checkpoint(s) in [{first}, {last}]; saved: {found}")
-    if checkpoints_in(out_dir):
-        raise FileExistsError(f"{out_dir} already holds {checkpoints_in(out_dir)[-1][1].name}; choose a fresh folder")
+    if existing := checkpoints_in(out_dir):
+        raise FileExistsError(f"{out_dir} already holds {existing[-1][1].name}; choose a fresh folder")
     averaged = average_checkpoints([torch.load(p, map_location="cpu", weights_only=False) for _, p in window])
     averaged["infos"] = {**(averaged.get("infos") or {}), "averaged_iterations": [it for it, _ in window]}
     out_dir.mkdir(parents=True, exist_ok=True)
