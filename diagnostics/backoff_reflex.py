@@ -17,7 +17,7 @@ from pathlib import Path
 
 import torch
 
-from resnav.envs.mdp.nav_rewards import deepest_foot
+from resnav.envs.mdp.pits import deepest_foot
 from resnav.eval.course_env import CourseEnv, EvalConfig, course_env_cfg, load_course, parse_test_envs
 from resnav.eval.metrics import robot_metrics, summarize
 from resnav.eval.runner import run_episode

@@ -12,7 +12,7 @@ import torch
 
 from resnav.envs.loco_controller import SHIPPED_POLICY_DIR
 from resnav.envs.mdp.contacts import BASE_ID, LEG_COLLISION_IDS
-from resnav.envs.mdp.nav_rewards import deepest_foot
+from resnav.envs.mdp.pits import deepest_foot
 from resnav.eval.course_env import CourseEnv, EvalConfig, TestEnvSpec, course_env_cfg
 from resnav.eval.settings import env_config
 from resnav.terrain import TestCourse

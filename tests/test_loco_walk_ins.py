@@ -14,6 +14,7 @@ import torch
 from resnav.envs.loco_controller import SHIPPED_POLICY_DIR
 from resnav.envs.locomotion import LocomotionEnv
 from resnav.envs.managers import RewardManager, RewTerm
+from resnav.envs.mdp import pits
 from resnav.envs.mdp import rewards as rew
 from resnav.envs.mdp.pit_starts import PitWalkInCfg
 from resnav.eval.loco_rim_starts import evaluate_walk_ins, walk_in_env_cfg
@@ -214,3 +215,65 @@ def test_the_back_out_preset_backs_walk_ins_out_and_charges_a_hanging_foot_after
     foot = cfg.rewards["foot_in_pit"]
     assert foot.weight < 0 and foot.after_clip, "clipped with the rest, a stuck robot would not feel it"
     assert "foot_in_pit" not in get_preset("loco", "walk_in_shallow")[0].rewards
+
+
+def climb_out_env() -> LocomotionEnv:
+    """The ``climb_out`` preset's starts on the small pit terrain, every pit-tile reset a climb-out."""
+    cfg, _ = get_preset("loco", "climb_out")
+    cfg = replace(
+        cfg,
+        num_envs=16,
+        terrain=small_pit_terrain(cfg.terrain),
+        fixed_level=LEVEL,
+        max_init_level=LEVEL,
+        pit_starts=replace(cfg.pit_starts, share=0.0),
+        pit_walk_ins=replace(cfg.pit_walk_ins, share=1.0),
+        push_velocity=0.0,
+        nthread=2,
+    )
+    return LocomotionEnv(cfg, verbose=False)
+
+
+def test_climb_out_starts_drop_the_front_feet_into_the_pit_and_then_back_away():
+    env = climb_out_env()
+    walk = env.started_walk_in.clone()
+    toward = world_command(env)[walk].clone()
+    toward /= toward.norm(dim=1, keepdim=True)
+    hold = round(env.cfg.pit_walk_ins.hold_s / env.step_dt)
+    deepest = torch.zeros(env.num_envs)
+    with torch.inference_mode():
+        for _ in range(hold):  # the statue lands where it was dropped
+            env.step(torch.zeros(env.num_envs, env.num_actions))
+            deepest = torch.maximum(deepest, pits.deepest_foot(env))
+    ongoing = walk & (env.episode_length_buf == hold)
+    assert ongoing.sum() >= 6
+    assert (deepest[ongoing] > 0.1).float().mean() >= 0.75, f"a foot drops into the hole on landing: {deepest}"
+    assert (deepest[~walk] < 0.05).all(), "robots on obstacle tiles start on flat ground"
+    away = world_command(env)[ongoing]
+    assert torch.allclose(away / away.norm(dim=1, keepdim=True), -toward[ongoing[walk]], atol=1e-4)
+    cfg = env.cfg
+    assert cfg.rewards["foot_in_pit"].weight < 0 and cfg.rewards["foot_in_pit"].after_clip
+    assert cfg.rewards["foot_lift"].weight > 0 and cfg.rewards["foot_lift"].after_clip
+
+
+def test_the_foot_lift_pays_for_the_rise_out_of_the_pit_and_sums_to_the_depth_change():
+    depths = [0.4, 0.4, 0.25, 0.05, 0.3, 0.0]  # lowest foot below the filled ground, step by step
+    feet = torch.zeros(1, 4, 3)
+    fake = SimpleNamespace(
+        num_envs=1,
+        device=torch.device("cpu"),
+        step_dt=0.02,
+        state=SimpleNamespace(foot_pos_w=feet),
+        base_ground=lambda xy: torch.zeros(xy.shape[:-1]),
+    )
+    lift = pits.FootLiftProgress(fake)
+    paid = []
+    for depth in depths:
+        feet[0, 3, 2] = -depth
+        paid.append(float(lift(fake)) * fake.step_dt)
+    # beyond the 0.1 m tolerance: 0.3, 0.3, 0.15, 0, 0.2, 0
+    assert paid == pytest.approx([0.0, 0.0, 0.15, 0.15, -0.2, 0.2])
+    assert sum(paid) == pytest.approx(0.3), "the depth it started at minus the depth it ends at"
+    lift.reset(torch.tensor([0]))
+    feet[0, 3, 2] = -0.5
+    assert float(lift(fake)) == 0.0, "the first step after a reset pays nothing"

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import torch
 
-from resnav.envs.mdp import nav_rewards as r
+from resnav.envs.mdp import pits as r
 from resnav.envs.mdp.pit_starts import PitStartCfg
 from resnav.envs.navigation import NavigationEnv
 from resnav.rl.presets import get_preset, nav_recovery_practice

@@ -26,8 +26,8 @@ import torch
 from tqdm import trange
 
 from resnav.envs.locomotion import LocomotionEnv, LocomotionEnvCfg
-from resnav.envs.mdp.nav_rewards import deepest_foot
 from resnav.envs.mdp.pit_starts import PitWalkInCfg
+from resnav.envs.mdp.pits import deepest_foot
 from resnav.eval.loco import eval_env_cfg
 from resnav.rl.presets import get_preset
 

@@ -19,7 +19,7 @@ from tqdm import tqdm
 
 from resnav.envs.loco_controller import SHIPPED_POLICY_DIR
 from resnav.envs.mdp.contacts import BASE_ID
-from resnav.envs.mdp.nav_rewards import deepest_foot
+from resnav.envs.mdp.pits import deepest_foot
 from resnav.eval.course_env import CourseEnv, EvalConfig, TestEnvSpec, course_env_cfg, load_course
 from resnav.eval.failure_sites import failure_sites
 from resnav.eval.metrics import MetricsConfig, Trajectories, robot_metrics, summarize

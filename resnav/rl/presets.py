@@ -7,7 +7,7 @@ from dataclasses import replace
 
 from resnav.envs.locomotion import LocomotionEnvCfg, default_terminations
 from resnav.envs.managers import DoneTerm, RewTerm
-from resnav.envs.mdp import nav_rewards as nav_rew
+from resnav.envs.mdp import pits
 from resnav.envs.mdp import rewards as rew
 from resnav.envs.mdp import terminations as term
 from resnav.envs.mdp.commands import VelocityCommandCfg
@@ -135,7 +135,30 @@ def loco_back_out() -> tuple[LocomotionEnvCfg, dict]:
     run of this preset trained iterations 2081-2260 without it."""
     env, train = loco_walk_in_shallow()
     walk_ins = replace(env.pit_walk_ins, share=0.5, hold_s=2.0, back_out_s=3.0, back_out_speed=(0.3, 0.8))
-    rewards = {**env.rewards, "foot_in_pit": RewTerm(nav_rew.foot_in_pit, -2.0, after_clip=True)}
+    rewards = {**env.rewards, "foot_in_pit": RewTerm(pits.foot_in_pit, -2.0, after_clip=True)}
+    return replace(env, pit_walk_ins=walk_ins, rewards=rewards), train
+
+
+def loco_climb_out() -> tuple[LocomotionEnvCfg, dict]:
+    """``walk_in_shallow`` whose walk-ins start with the front feet already over the hole (a fine-tune
+    of ``rough``): half the pit-tile resets that do not start on a rim put the base centre 0-0.25 m
+    outside the rim of an unseen pit, facing it, so the front feet drop in as the robot lands; after
+    0.4 s toward the pit it is told to back away from it at 0.3-0.8 m/s for 4 s. Every such episode
+    practises the one step ``back_out`` showed no policy here can take: lifting a foot out of a
+    hole backwards, over the rim its shank rests on.
+
+    A hanging foot costs 2 per metre and second (``foot_in_pit``), and the lift pays 4 per metre at
+    once (``foot_lift``, potential-based: a foot that drops in costs what lifting it back out pays).
+    Both are added after the clipping, so a stuck robot whose step totals clip to 0 still feels them."""
+    env, train = loco_walk_in_shallow()
+    walk_ins = PitWalkInCfg(
+        share=0.5, distance=(0.0, 0.25), speed=(0.2, 0.5), hold_s=0.4, back_out_s=4.0, back_out_speed=(0.3, 0.8)
+    )
+    rewards = {
+        **env.rewards,
+        "foot_in_pit": RewTerm(pits.foot_in_pit, -2.0, after_clip=True),
+        "foot_lift": RewTerm(pits.FootLiftProgress, 4.0, after_clip=True),
+    }
     return replace(env, pit_walk_ins=walk_ins, rewards=rewards), train
 
 
@@ -209,7 +232,7 @@ def nav_recovery_practice(
 ) -> NavigationEnvCfg:
     """``env`` with recovery practice: ``rim_share`` of the resets on pit tiles start on the rim of an
     unseen pit, and a foot hanging in a pit costs ``-foot_weight`` per metre and second."""
-    rewards = {**env.rewards, "foot_in_pit": RewTerm(nav_rew.foot_in_pit, foot_weight)}
+    rewards = {**env.rewards, "foot_in_pit": RewTerm(pits.foot_in_pit, foot_weight)}
     return replace(env, pit_starts=PitStartCfg(share=rim_share), rewards=rewards)
 
 
@@ -265,6 +288,7 @@ PRESETS: dict[str, dict[str, Callable[[], tuple[object, dict]]]] = {
         "walk_in": loco_walk_in,
         "walk_in_shallow": loco_walk_in_shallow,
         "back_out": loco_back_out,
+        "climb_out": loco_climb_out,
         "tiny": loco_tiny,
     },
     "nav": {

@@ -69,29 +69,6 @@ def thigh_collision(env, threshold: float = 1.0) -> torch.Tensor:
     return (env.contact_peak[:, THIGH_IDS] > threshold).float().sum(dim=1) / env.step_dt
 
 
-def deepest_foot(env, spread: float = 0.0) -> torch.Tensor:
-    """[N] depth of each robot's lowest foot below the ground with pits filled [m] (positive in a pit).
-
-    The ground is the nearest cell's; with ``spread`` > 0, the lowest of the cells at the foot and
-    ``spread`` away along x and y, so a foot at the low side of a step edge does not read as sunk.
-    """
-    feet = env.state.foot_pos_w
-    xy = feet[..., :2]
-    if spread > 0:
-        offsets = torch.tensor([[0, 0], [spread, 0], [-spread, 0], [0, spread], [0, -spread]], device=xy.device)
-        ground = env.base_ground((xy[:, :, None] + offsets).flatten(1, 2)).view(*xy.shape[:2], -1).amin(dim=2)
-    else:
-        ground = env.base_ground(xy)
-    return (ground - feet[..., 2]).amax(dim=1)
-
-
-def foot_in_pit(env, tolerance: float = 0.1, max_depth: float = 0.5, spread: float = 0.08) -> torch.Tensor:
-    """How far [m] the lowest foot hangs in a pit, beyond ``tolerance`` (clipped at ``max_depth``),
-    per second: a dense signal for getting a leg back out after a blind misstep. The ground under a
-    foot is the lowest within ``spread`` (``deepest_foot``): pits are 0.5 m deep or more, boxes steps 0.16 m at most."""
-    return (deepest_foot(env, spread) - tolerance).clamp(min=0.0, max=max_depth - tolerance)
-
-
 def time_penalty(env, radius: float) -> torch.Tensor:
     """1 per second while the base is farther than ``radius`` from the target."""
     return (target_distance(env) > radius).float()
