@@ -136,3 +136,18 @@ def test_train_writes_checkpoints_refuses_to_overwrite_and_resumes(tmp_path):
     assert latest_checkpoint(run).name == "model_2.pt"
     saved = torch.load(run / "model_2.pt", weights_only=False)
     assert saved["iter"] == 2 and saved["infos"]["env_state"]["curriculum"]["levels"].shape == (16,)
+
+
+def test_locomotion_training_starts_the_episode_clocks_spread_out(tmp_path, monkeypatch):
+    import resnav.rl.train as training
+
+    built = []
+    make_env = training.make_env
+    monkeypatch.setattr(
+        training, "make_env", lambda *args, **kwargs: built.append(make_env(*args, **kwargs)) or built[0]
+    )
+    training.train("loco", "tiny", run_dir=tmp_path / "run")
+    env = built[0]
+    clocks = env.episode_length_buf
+    assert len(torch.unique(clocks)) > env.num_envs // 2, f"the episode clocks run in lockstep: {clocks}"
+    assert (clocks <= env.max_episode_length).all()

@@ -77,6 +77,9 @@ def train(
     total = iterations if iterations is not None else train_cfg["max_iterations"]
     remaining = max(total - runner.current_learning_iteration, 0)
     start = time.time()
-    runner.learn(remaining)
+    # Locomotion: episode clocks start spread over the episode (legged_gym's init_at_random_ep_len),
+    # so the time-outs of a fresh or resumed run do not all fall on the same step. Navigation
+    # episodes observe their time left and keep their own randomised lengths.
+    runner.learn(remaining, init_at_random_ep_len=task == "loco")
     print(f"trained {remaining} iterations in {time.time() - start:.0f} s; checkpoints in {run_dir}")
     return run_dir
