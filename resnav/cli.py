@@ -70,6 +70,7 @@ def _eval_loco(args: argparse.Namespace) -> int:
         args.rim_command,
         args.walk_ins,
         args.back_out,
+        args.climb_outs,
     )
 
 
@@ -243,6 +244,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     eval_loco.add_argument(
         "--back-out", action="store_true", help="walk-ins: after 2.5 s toward the pit, back away from it for 3 s"
+    )
+    eval_loco.add_argument(
+        "--climb-outs",
+        action="store_true",
+        help="backing out of an unseen pit from the front feet already over it (fall, stuck, out-of-pit rates)",
     )
     eval_loco.add_argument("--json", action="store_true", help="print one JSON object")
     eval_loco.set_defaults(func=_eval_loco)

@@ -277,3 +277,26 @@ def test_the_foot_lift_pays_for_the_rise_out_of_the_pit_and_sums_to_the_depth_ch
     lift.reset(torch.tensor([0]))
     feet[0, 3, 2] = -0.5
     assert float(lift(fake)) == 0.0, "the first step after a reset pays nothing"
+
+
+def test_the_climb_out_eval_starts_over_the_hole_and_counts_a_statue_as_stuck(tmp_path: Path):
+    from resnav.eval.loco_rim_starts import climb_out_env_cfg
+
+    cfg = climb_out_env_cfg(num_envs=16, seed=3, level=LEVEL, duration_s=1.0)
+    walk = cfg.pit_walk_ins
+    assert walk.distance == (0.0, 0.25) and walk.hold_s == pytest.approx(0.4) and walk.back_out_s > 0.6
+    cfg = replace(cfg, terrain=small_pit_terrain(cfg.terrain), nthread=2)
+    path = tmp_path / "statue.pt"
+    torch.jit.script(Statue()).save(str(path))
+    statue = evaluate_walk_ins(path, cfg, duration_s=1.0, progress=False)
+    assert statue["misstep_rate"] >= 0.75, statue
+    assert statue["out_of_pit_after_misstep_rate"] <= 0.25, statue
+
+
+def test_eval_loco_takes_one_pit_scenario_at_a_time():
+    from resnav.eval.loco import main
+
+    with pytest.raises(SystemExit, match="--rim-starts, --walk-ins and --climb-outs: choose one"):
+        main(walk_ins=True, climb_outs=True)
+    with pytest.raises(SystemExit, match="--back-out: only with --walk-ins"):
+        main(climb_outs=True, back_out=True)

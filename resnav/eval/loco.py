@@ -104,18 +104,26 @@ def main(
     rim_command: str = "random",
     walk_ins: bool = False,
     back_out: bool = False,
+    climb_outs: bool = False,
 ) -> int:
     """Velocity tracking (row 5 by default) or, with ``rim_starts``, recovery from pit rims (row 6),
     commanded in a random direction or away from / toward the pit (``rim_command``), or, with
-    ``walk_ins``, walking into unseen pits (row 6), and with ``back_out`` backing out of them."""
+    ``walk_ins``, walking into unseen pits (row 6), and with ``back_out`` backing out of them, or,
+    with ``climb_outs``, backing out from the front feet already over an unseen pit (row 6)."""
     path = Path(checkpoint) if checkpoint else SHIPPED_POLICY_DIR / "policy.pt"
     if not path.exists():
         raise SystemExit(f"no locomotion policy at {path}; train one (`resnav train loco`) or pass --checkpoint")
-    if rim_starts and walk_ins:
-        raise SystemExit("--rim-starts and --walk-ins: choose one")
+    if rim_starts + walk_ins + climb_outs > 1:
+        raise SystemExit("--rim-starts, --walk-ins and --climb-outs: choose one")
     if back_out and not walk_ins:
         raise SystemExit("--back-out: only with --walk-ins")
-    if walk_ins:
+    if climb_outs:
+        from resnav.eval.loco_rim_starts import climb_out_env_cfg, evaluate_walk_ins
+
+        duration_s = 4.4  # 0.4 s toward the pit, 4 s backing away, as the ``climb_out`` preset's starts
+        cfg = climb_out_env_cfg(num_envs, seed, 6 if level is None else level, duration_s)
+        result = evaluate_walk_ins(path, cfg, duration_s, progress=not as_json)
+    elif walk_ins:
         from resnav.eval.loco_rim_starts import evaluate_walk_ins, walk_in_env_cfg
 
         duration_s, back_out_s = (5.5, 3.0) if back_out else (4.0, 0.0)

@@ -13,7 +13,8 @@ a navigator that backs off after the misstep, or one that walks on, asks of the 
 ``--walk-ins`` measures the misstep itself: every robot on a pit tile starts 0.5-1.2 m short of an
 unseen pit, facing it, and is told to walk on toward its centre (``evaluate_walk_ins``); with
 ``--back-out`` it is told, after 2.5 s, to back away from the pit for 3 s, as a navigator that
-sensed the misstep would.
+sensed the misstep would. ``--climb-outs`` starts every such robot with its front feet already
+over the hole (the ``climb_out`` preset's starts) and tells it to back away after 0.4 s.
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ from resnav.eval.loco import eval_env_cfg
 from resnav.rl.presets import get_preset
 
 RIM_COMMANDS = ("random", "away", "toward")  # the command's direction at a rim start
+CLIMB_OUT_HOLD_S = 0.4  # [s] a climb-out start walks toward its pit this long before backing away
 
 
 def rim_start_env_cfg(num_envs: int = 64, seed: int = 0, level: int = 6, duration_s: float = 5.0) -> LocomotionEnvCfg:
@@ -153,6 +155,14 @@ def walk_in_env_cfg(
     return replace(
         cfg, pit_starts=replace(cfg.pit_starts, share=0.0), pit_walk_ins=walk_ins, terminations=misstep.terminations
     )
+
+
+def climb_out_env_cfg(num_envs: int = 64, seed: int = 0, level: int = 6, duration_s: float = 4.4) -> LocomotionEnvCfg:
+    """``walk_in_env_cfg`` with the ``climb_out`` preset's starts: the base centre 0-0.25 m outside the
+    rim of an unseen pit, facing it, so the front feet drop into it on landing; 0.4 s toward the
+    pit at 0.2-0.5 m/s, then backing away from it at 0.5 m/s to the end of the episode."""
+    cfg = walk_in_env_cfg(num_envs, seed, level, duration_s, back_out_s=duration_s - CLIMB_OUT_HOLD_S)
+    return replace(cfg, pit_walk_ins=replace(cfg.pit_walk_ins, distance=(0.0, 0.25), speed=(0.2, 0.5)))
 
 
 @torch.inference_mode()
