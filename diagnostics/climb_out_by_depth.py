@@ -21,7 +21,8 @@ import torch
 
 from resnav.envs.loco_controller import SHIPPED_POLICY_DIR
 from resnav.envs.mdp.pits import deepest_foot
-from resnav.eval.loco_rim_starts import _fell, _policy_and_env, climb_out_env_cfg
+from resnav.envs.mdp.terminations import fell as fell_this_step
+from resnav.eval.loco_rim_starts import _policy_and_env, climb_out_env_cfg
 
 DEPTH_BINS = ((0.0, 0.15), (0.15, 0.25), (0.25, 0.4), (0.4, 1.0))
 RADIUS_BINS = ((0.0, 0.4), (0.4, 0.6), (0.6, 2.0))
@@ -40,7 +41,7 @@ def climb_outs(policy_path: Path, seed: int, depth: tuple[float, float], num_env
     obs = env.get_observations()
     for _ in range(math.ceil(DURATION_S / env.step_dt)):
         obs, _, dones, _ = env.step(policy(obs["actor"]))
-        fell |= dones & _fell(env) & ~ended
+        fell |= dones & fell_this_step(env) & ~ended
         ended |= dones
     deep = deepest_foot(env) > 0.1
     ground = env.base_ground(env.spawn_xy[:, None])[:, 0]

@@ -16,6 +16,7 @@ from resnav.envs.locomotion import LocomotionEnv
 from resnav.envs.managers import RewardManager, RewTerm
 from resnav.envs.mdp import pits
 from resnav.envs.mdp import rewards as rew
+from resnav.envs.mdp import terminations as term
 from resnav.envs.mdp.pit_starts import PitWalkInCfg
 from resnav.eval.loco_rim_starts import evaluate_walk_ins, walk_in_env_cfg
 from resnav.rl.presets import get_preset
@@ -189,7 +190,10 @@ def test_the_fall_penalty_survives_the_clipping_of_negative_totals():
         device=torch.device("cpu"),
         step_dt=0.02,
         terminated=terminated,
-        termination_reasons={"out_of_terrain": torch.tensor([False, True, False])},
+        termination_reasons={
+            "bad_orientation": torch.tensor([True, False, False]),
+            "out_of_terrain": torch.tensor([False, True, False]),
+        },
     )
     terms = {
         "bonus": RewTerm(lambda e: torch.full((3,), 10.0), 1.0),
@@ -300,3 +304,15 @@ def test_eval_loco_takes_one_pit_scenario_at_a_time():
         main(walk_ins=True, climb_outs=True)
     with pytest.raises(SystemExit, match="--back-out: only with --walk-ins"):
         main(climb_outs=True, back_out=True)
+
+
+def test_a_fall_that_also_leaves_the_terrain_is_a_fall():
+    reasons = {
+        "bad_orientation": torch.tensor([True, True, False, False]),
+        "out_of_terrain": torch.tensor([False, True, True, False]),
+    }
+    env = SimpleNamespace(num_envs=4, device=torch.device("cpu"), step_dt=0.02, termination_reasons=reasons)
+    assert term.fell(env).tolist() == [True, True, False, False]
+    assert (rew.fall(env) * env.step_dt).tolist() == [1.0, 1.0, 0.0, 0.0]
+    env.termination_reasons = {}
+    assert not term.fell(env).any(), "no termination terms: nobody fell"

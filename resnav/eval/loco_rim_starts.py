@@ -29,6 +29,7 @@ from tqdm import trange
 from resnav.envs.locomotion import LocomotionEnv, LocomotionEnvCfg
 from resnav.envs.mdp.pit_starts import PitWalkInCfg
 from resnav.envs.mdp.pits import deepest_foot
+from resnav.envs.mdp.terminations import fell as fell_this_step
 from resnav.eval.loco import eval_env_cfg
 from resnav.rl.presets import get_preset
 
@@ -77,11 +78,6 @@ def _policy_and_env(policy_path: Path, cfg: LocomotionEnvCfg) -> tuple[torch.jit
     return torch.jit.load(str(policy_path)).eval(), LocomotionEnv(cfg, verbose=False)
 
 
-def _fell(env: LocomotionEnv) -> torch.Tensor:
-    """[N] envs whose episode ended in a fall this step: any termination but leaving the terrain."""
-    return torch.stack([v for k, v in env.termination_reasons.items() if k != "out_of_terrain"]).any(dim=0)
-
-
 @torch.inference_mode()
 def evaluate_rim_starts(
     policy_path: Path,
@@ -112,7 +108,7 @@ def evaluate_rim_starts(
         if pointed:  # re-expressed each step, so the robot keeps its world direction as it turns
             env.command.point(rim & ~ended, direction, speed, env.base_yaw)
         obs, _, dones, _ = env.step(policy(obs["actor"]))
-        failed = _fell(env)
+        failed = fell_this_step(env)
         fell |= dones & failed & ~ended
         ended |= dones
     distance = (env.state.base_pos_w[:, :2] - start).norm(dim=1)
@@ -186,7 +182,7 @@ def evaluate_walk_ins(
     for _ in trange(math.ceil(duration_s / env.step_dt), desc="eval walk-ins", disable=not progress):
         obs, _, dones, _ = env.step(policy(obs["actor"]))
         misstep |= ~ended & (deepest_foot(env) > misstep_depth)
-        failed = _fell(env)
+        failed = fell_this_step(env)
         fell |= dones & failed & ~ended
         misstep |= fell  # a robot that fell into the pit stepped into it
         ended |= dones

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import torch
 
+from resnav.envs.mdp import terminations as term
 from resnav.envs.mdp.contacts import BASE_ID, FOOT_IDS, LEG_COLLISION_IDS
 
 
@@ -45,9 +46,7 @@ def base_contact(env, threshold: float = 1.0) -> torch.Tensor:
 
 def fall(env) -> torch.Tensor:
     """1 per step that ends in a fall: a termination other than leaving the terrain (not a timeout)."""
-    left = env.termination_reasons.get("out_of_terrain")
-    fell = env.terminated if left is None else env.terminated & ~left
-    return fell.float() / env.step_dt
+    return term.fell(env).float() / env.step_dt
 
 
 def undesired_contacts(env, threshold: float = 0.1) -> torch.Tensor:

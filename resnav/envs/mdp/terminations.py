@@ -34,3 +34,12 @@ def out_of_terrain(env, margin: float = 1.0) -> torch.Tensor:
     xy = env.state.base_pos_w[:, :2]
     low, high = env.terrain_bounds
     return ((xy < low + margin) | (xy > high - margin)).any(dim=1)
+
+
+def fell(env) -> torch.Tensor:
+    """[N] episodes that ended in a fall this step: any termination but leaving the terrain fired
+    (also when the robot left the terrain in the same step), from ``env.termination_reasons``."""
+    falls = [fired for name, fired in env.termination_reasons.items() if name != "out_of_terrain"]
+    if not falls:
+        return torch.zeros(env.num_envs, dtype=torch.bool, device=env.device)
+    return torch.stack(falls).any(dim=0)
