@@ -149,7 +149,9 @@ def loco_climb_out() -> tuple[LocomotionEnvCfg, dict]:
 
     A hanging foot costs 2 per metre and second (``foot_in_pit``), and the lift pays 4 per metre at
     once (``foot_lift``, potential-based: a foot that drops in costs what lifting it back out pays).
-    Both are added after the clipping, so a stuck robot whose step totals clip to 0 still feels them."""
+    Both are added after the clipping, so a stuck robot whose step totals clip to 0 still feels them.
+    Its first run (iterations 1500-1800 from 1499) did not learn to get out (locomotion TRAINING.md,
+    item 8)."""
     env, train = loco_walk_in_shallow()
     walk_ins = PitWalkInCfg(
         share=0.5, distance=(0.0, 0.25), speed=(0.2, 0.5), hold_s=0.4, back_out_s=4.0, back_out_speed=(0.3, 0.8)
