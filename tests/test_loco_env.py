@@ -151,3 +151,25 @@ def test_locomotion_training_starts_the_episode_clocks_spread_out(tmp_path, monk
     clocks = env.episode_length_buf
     assert len(torch.unique(clocks)) > env.num_envs // 2, f"the episode clocks run in lockstep: {clocks}"
     assert (clocks <= env.max_episode_length).all()
+
+
+def test_the_stairs_preset_puts_robots_on_the_steps_of_legged_gym_pyramids():
+    cfg, _ = get_preset("loco", "stairs")
+    assert cfg.terrain.types[-2:] == ("obstacles_stairs", "pits_stairs")
+    terrain = replace(cfg.terrain, num_rows=2, pits=replace(cfg.terrain.pits, count=Ramp(0, 0)))
+    env = LocomotionEnv(
+        replace(cfg, num_envs=24, terrain=terrain, fixed_level=1, push_velocity=0.0, nthread=2), verbose=False
+    )
+    on_stairs = torch.tensor(
+        [env.training_terrain.config.column_type(int(t)).endswith("stairs") for t in env.curriculum.types]
+    )
+    assert on_stairs.sum() >= 4
+    with torch.inference_mode():
+        for _ in range(75):  # 1.5 s holding the default pose
+            env.step(torch.zeros(env.num_envs, env.num_actions))
+    ground = env.base_ground(env.state.base_pos_w[:, None, :2])[:, 0]
+    height = env.state.base_pos_w[:, 2] - ground
+    stood = on_stairs & (env.episode_length_buf == 75)
+    assert stood.sum() >= 3, "robots dropped on the steps stay up"
+    assert ((height[stood] > 0.35) & (height[stood] < 0.75)).all(), f"standing on the step under it: {height[stood]}"
+    assert (ground[stood].abs() > 0.2).any(), f"on raised or sunken steps, not only the outer ring: {ground[stood]}"

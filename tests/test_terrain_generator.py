@@ -128,3 +128,29 @@ def test_bad_configs_name_the_value():
         TerrainConfig(tile_size=8.01)
     with pytest.raises(ValueError, match="lane end"):
         CourseConfig(start_x=5.0, goal_distance=6.0)
+
+
+def test_stairs_tiles_are_legged_gym_pyramids_whose_steps_grow_with_difficulty():
+    from resnav.terrain import StairsConfig
+
+    stairs = StairsConfig(down_share=0.5)
+    cfg = TerrainConfig(num_rows=3, tile_size=8.0, types=("obstacles_stairs", "pits_stairs"), stairs=stairs, seed=2)
+    t = generate_terrain(cfg)
+    signs = []
+    for row in range(cfg.num_rows):
+        for col in range(cfg.num_cols):
+            tile = t.terrain.base.heights[t.tile_window(row, col)]
+            h = stairs.step_height.at(cfg.difficulty(row))
+            assert (tile[0] == 0).all() and (tile[:, -1] == 0).all(), "the outer ring meets the border at 0"
+            rises = np.unique(np.abs(np.diff(tile[:, tile.shape[1] // 2])).round(4))
+            assert rises == pytest.approx([0.0, h], abs=1e-4), f"steps of {h} m only: {rises}"
+            centre = tile[tile.shape[0] // 2 - 10 : tile.shape[0] // 2 + 10, tile.shape[1] // 2]
+            assert np.ptp(centre) == 0, "a flat platform in the middle"
+            steps = round(((cfg.tile_size - stairs.platform) / 2) // stairs.step_width)
+            assert abs(centre[0]) == pytest.approx(steps * h, abs=1e-4)
+            signs.append(np.sign(centre[0]))
+    assert set(signs) == {-1.0, 1.0}, "stairs up and stairs down"
+    pits = [f for f in t.terrain.features if f.kind == "pit"]
+    assert all(cfg.column_type(divmod(f.group, cfg.num_cols)[1]) == "pits_stairs" for f in pits)
+    with pytest.raises(ValueError, match=r"StairsConfig.down_share must be in \[0, 1\], got 2"):
+        StairsConfig(down_share=2.0)

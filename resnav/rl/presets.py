@@ -76,6 +76,17 @@ def loco_rough() -> tuple[LocomotionEnvCfg, dict]:
     return env, ppo_mlp_cfg([512, 256, 128], steps=24, iterations=1500, save_interval=20)
 
 
+def loco_stairs() -> tuple[LocomotionEnvCfg, dict]:
+    """``rough`` with legged_gym's pyramid stairs (a fine-tune of ``rough``): two more type columns,
+    obstacles and pits on stairs whose steps grow from 0.05 to 0.23 m with the row, up or down.
+    The boxes' steps reach 0.16 m; a foot that dropped into an unseen hole 0.2-0.4 m deep has to
+    climb a step that high to get out, which no policy trained here has learnt to do blind
+    (locomotion TRAINING.md, items 5-8)."""
+    env, train = loco_rough()
+    terrain = replace(env.terrain, types=(*env.terrain.types, "obstacles_stairs", "pits_stairs"))
+    return replace(env, terrain=terrain), train
+
+
 def loco_recovery() -> tuple[LocomotionEnvCfg, dict]:
     """``rough`` with recovery-state initialisation (a fine-tune of ``rough``): 40 % of the resets on a
     pit tile start on the rim of a pit the robot cannot see. A base that sinks onto the rim touches it
@@ -285,6 +296,7 @@ def nav_tiny() -> tuple[NavigationEnvCfg, dict]:
 PRESETS: dict[str, dict[str, Callable[[], tuple[object, dict]]]] = {
     "loco": {
         "rough": loco_rough,
+        "stairs": loco_stairs,
         "recovery": loco_recovery,
         "misstep": loco_misstep,
         "walk_in": loco_walk_in,

@@ -14,6 +14,7 @@ from resnav.terrain.config import (
     PitConfig,
     PointsConfig,
     Ramp,
+    StairsConfig,
     TerrainConfig,
     TraversabilityConfig,
 )
@@ -46,6 +47,7 @@ __all__ = [
     "PitConfig",
     "PointsConfig",
     "Ramp",
+    "StairsConfig",
     "Terrain",
     "TerrainConfig",
     "TestCourse",

@@ -1,4 +1,5 @@
-"""Base terrains of one tile: discrete boxes (as in legged_gym) and hilly fractal Perlin noise.
+"""Base terrains of one tile: discrete boxes and pyramid stairs (as in legged_gym) and hilly
+fractal Perlin noise.
 
 Each function returns heights [m] on an ``(n, n)`` tile grid that fall to 0 at the tile edge,
 so neighbouring tiles and the flat border meet without a seam.
@@ -8,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from resnav.terrain.config import BoxesConfig, HillyConfig
+from resnav.terrain.config import BoxesConfig, HillyConfig, StairsConfig
 
 
 def perlin(rng: np.random.Generator, shape: tuple[int, int], period: float) -> np.ndarray:
@@ -72,3 +73,17 @@ def discrete_boxes(
     heights[:margin] = heights[-margin:] = 0.0
     heights[:, :margin] = heights[:, -margin:] = 0.0
     return heights
+
+
+def pyramid_stairs(
+    rng: np.random.Generator, n: int, resolution: float, difficulty: float, cfg: StairsConfig
+) -> np.ndarray:
+    """Square rings ``cfg.step_width`` wide, each ``h`` higher than the one outside it (``h`` growing
+    with ``difficulty``; lower instead in ``cfg.down_share`` of the tiles), up to a flat platform in
+    the middle. The outermost ring is at 0, so the tile meets its neighbours without a seam."""
+    h = cfg.step_height.at(difficulty) * (-1.0 if rng.uniform() < cfg.down_share else 1.0)
+    ring = np.minimum(np.arange(n), np.arange(n)[::-1])  # cells from the nearest edge, per axis
+    from_edge = np.minimum(ring[:, None], ring[None, :]) * resolution
+    steps_max = max(int(((n * resolution - cfg.platform) / 2) // cfg.step_width), 0)
+    steps = np.minimum(from_edge // cfg.step_width, steps_max)
+    return steps * h

@@ -9,8 +9,13 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Literal
 
-TerrainType = Literal["obstacles_hilly", "obstacles_boxes", "pits_hilly", "pits_boxes"]
+TerrainType = Literal[
+    "obstacles_hilly", "obstacles_boxes", "pits_hilly", "pits_boxes", "obstacles_stairs", "pits_stairs"
+]
+# The paper's four training types (navigation); a type is "<features>_<base terrain>".
 TRAINING_TYPES: tuple[TerrainType, ...] = ("obstacles_hilly", "obstacles_boxes", "pits_hilly", "pits_boxes")
+# Also legged_gym's pyramid stairs, for locomotion training.
+TERRAIN_TYPES: tuple[TerrainType, ...] = (*TRAINING_TYPES, "obstacles_stairs", "pits_stairs")
 
 
 @dataclass(frozen=True)
@@ -41,6 +46,25 @@ class BoxesConfig:
     step_height: Ramp = Ramp(0.03, 0.16)  # h [m]
     num_boxes: int = 40  # per 8 m x 8 m tile; scaled with the tile area
     size: tuple[float, float] = (0.6, 2.0)  # side length range [m]
+
+
+@dataclass(frozen=True)
+class StairsConfig:
+    """legged_gym's pyramid stairs: square rings of ``step_width`` rising (or, in ``down_share`` of the
+    tiles, falling) by ``step_height`` each toward a flat central platform; 0 at the tile edge."""
+
+    step_height: Ramp = Ramp(0.05, 0.23)  # legged_gym's 0.05 + 0.18 d [m]
+    step_width: float = 0.31  # [m]
+    platform: float = 3.0  # side of the central platform [m]
+    down_share: float = 0.5  # share of the tiles whose stairs go down
+
+    def __post_init__(self) -> None:
+        if self.step_width <= 0 or self.platform <= 0:
+            raise ValueError(
+                f"StairsConfig.step_width and platform must be > 0, got {self.step_width} and {self.platform}"
+            )
+        if not 0.0 <= self.down_share <= 1.0:
+            raise ValueError(f"StairsConfig.down_share must be in [0, 1], got {self.down_share}")
 
 
 @dataclass(frozen=True)
@@ -102,6 +126,7 @@ class TerrainConfig:
     seed: int = 0
     hilly: HillyConfig = field(default_factory=HillyConfig)
     boxes: BoxesConfig = field(default_factory=BoxesConfig)
+    stairs: StairsConfig = field(default_factory=StairsConfig)
     obstacles: ObstacleConfig = field(default_factory=ObstacleConfig)
     pits: PitConfig = field(default_factory=PitConfig)
     points: PointsConfig = field(default_factory=PointsConfig)
@@ -109,8 +134,8 @@ class TerrainConfig:
 
     def __post_init__(self) -> None:
         for t in self.types:
-            if t not in TRAINING_TYPES:
-                raise ValueError(f"TerrainConfig.types: unknown type {t!r}, expected one of {TRAINING_TYPES}")
+            if t not in TERRAIN_TYPES:
+                raise ValueError(f"TerrainConfig.types: unknown type {t!r}, expected one of {TERRAIN_TYPES}")
         if self.num_rows < 1 or self.repeats < 1 or not self.types:
             raise ValueError(
                 f"TerrainConfig needs num_rows >= 1, repeats >= 1 and types, got "

@@ -12,7 +12,7 @@ from functools import partial
 
 import numpy as np
 
-from resnav.terrain.base_terrains import discrete_boxes, hilly
+from resnav.terrain.base_terrains import discrete_boxes, hilly, pyramid_stairs
 from resnav.terrain.config import TerrainConfig
 from resnav.terrain.features import Feature, place_features, sample_obstacle, sample_pit
 from resnav.terrain.grid import HeightGrid
@@ -61,13 +61,17 @@ def generate_terrain(cfg: TerrainConfig | None = None) -> TrainingTerrain:
     shape = (cfg.num_rows * n + 2 * b, cfg.num_cols * n + 2 * b)
     origin = (-b * res, -b * res)
     area = (cfg.tile_size / 8.0) ** 2
+    base_terrains = {
+        "hilly": (hilly, cfg.hilly),
+        "boxes": (discrete_boxes, cfg.boxes),
+        "stairs": (pyramid_stairs, cfg.stairs),
+    }
 
     heights = np.zeros(shape, dtype=np.float64)
     for row in range(cfg.num_rows):
         for col in range(cfg.num_cols):
             rng, d = tile_seed(cfg.seed, row, col), cfg.difficulty(row)
-            make = hilly if cfg.column_type(col).endswith("hilly") else discrete_boxes
-            params = cfg.hilly if make is hilly else cfg.boxes
+            make, params = base_terrains[cfg.column_type(col).split("_", 1)[1]]
             window = (slice(b + row * n, b + (row + 1) * n), slice(b + col * n, b + (col + 1) * n))
             heights[window] = make(rng, n, res, d, params)  # type: ignore[arg-type]
     base = HeightGrid(heights.astype(np.float32), res, origin)
