@@ -173,3 +173,20 @@ def test_the_stairs_preset_puts_robots_on_the_steps_of_legged_gym_pyramids():
     assert stood.sum() >= 3, "robots dropped on the steps stay up"
     assert ((height[stood] > 0.35) & (height[stood] < 0.75)).all(), f"standing on the step under it: {height[stood]}"
     assert (ground[stood].abs() > 0.2).any(), f"on raised or sunken steps, not only the outer ring: {ground[stood]}"
+
+
+def test_a_run_resumed_on_more_terrain_types_deals_its_envs_over_all_columns():
+    gen = torch.Generator().manual_seed(0)
+    old = TerrainCurriculum(12, num_levels=5, num_types=4, tile_size=8.0, max_init_level=4, generator=gen, device="cpu")
+    saved = old.state_dict()
+    del saved["num_types"]  # as checkpoints written before the count was saved
+    new = TerrainCurriculum(12, num_levels=5, num_types=6, tile_size=8.0, max_init_level=0, generator=gen, device="cpu")
+    new.load_state_dict(saved)
+    assert torch.equal(new.levels, old.levels), "the levels carry over"
+    assert set(new.types.tolist()) == set(range(6)), "the new columns get envs too"
+    same = TerrainCurriculum(
+        12, num_levels=5, num_types=4, tile_size=8.0, max_init_level=0, generator=gen, device="cpu"
+    )
+    old.types[:] = old.types.flip(0)
+    same.load_state_dict(old.state_dict())
+    assert torch.equal(same.types, old.types), "on the same terrain the columns carry over"

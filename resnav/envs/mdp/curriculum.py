@@ -25,6 +25,7 @@ class TerrainCurriculum:
         enabled: bool = True,
     ) -> None:
         self.num_levels = num_levels
+        self.num_types = num_types
         self.tile_size = tile_size
         self.enabled = enabled
         self.gen = generator
@@ -42,13 +43,22 @@ class TerrainCurriculum:
         random_levels = torch.randint(0, self.num_levels, (len(env_ids),), generator=self.gen, device=levels.device)
         self.levels[env_ids] = torch.where(beyond, random_levels, levels.clamp(min=0))
 
-    def state_dict(self) -> dict[str, torch.Tensor]:
-        return {"levels": self.levels.clone(), "types": self.types.clone()}
+    def state_dict(self) -> dict[str, torch.Tensor | int]:
+        return {"levels": self.levels.clone(), "types": self.types.clone(), "num_types": self.num_types}
 
-    def load_state_dict(self, state: dict[str, torch.Tensor]) -> None:
+    def load_state_dict(self, state: dict[str, torch.Tensor | int]) -> None:
+        """Levels and columns of a saved run. A run saved on another number of type columns (a
+        fine-tune onto a terrain with more types) keeps its levels but not its columns: every
+        column of this terrain gets its share of the envs."""
         if state["levels"].shape != self.levels.shape:
             raise ValueError(
                 f"curriculum state is for {state['levels'].shape[0]} envs, this env has {self.levels.shape[0]}"
             )
         self.levels.copy_(state["levels"])
-        self.types.copy_(state["types"])
+        saved_types = state.get("num_types", int(state["types"].max()) + 1)
+        if saved_types == self.num_types:
+            self.types.copy_(state["types"])
+        else:
+            print(
+                f"curriculum: saved on {saved_types} type columns, this terrain has {self.num_types}; columns re-dealt"
+            )
