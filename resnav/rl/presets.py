@@ -79,9 +79,9 @@ def loco_rough() -> tuple[LocomotionEnvCfg, dict]:
 def loco_stairs() -> tuple[LocomotionEnvCfg, dict]:
     """``rough`` with legged_gym's pyramid stairs (a fine-tune of ``rough``): two more type columns,
     obstacles and pits on stairs whose steps grow from 0.05 to 0.23 m with the row, up or down.
-    The boxes' steps reach 0.16 m; a foot that dropped into an unseen hole 0.2-0.4 m deep has to
-    climb a step that high to get out, which no policy trained here has learnt to do blind
-    (locomotion TRAINING.md, items 5-8)."""
+    A box stands at most 0.16 m above or below the ground; a foot that dropped into an unseen hole
+    0.2-0.4 m deep has to climb a step that high to get out, which no policy trained here has
+    learnt to do blind (locomotion TRAINING.md, items 5-8)."""
     env, train = loco_rough()
     terrain = replace(env.terrain, types=(*env.terrain.types, "obstacles_stairs", "pits_stairs"))
     return replace(env, terrain=terrain), train
