@@ -22,24 +22,23 @@ import torch
 from resnav.envs.loco_controller import SHIPPED_POLICY_DIR
 from resnav.envs.mdp.pits import deepest_foot
 from resnav.envs.mdp.terminations import fell as fell_this_step
-from resnav.eval.loco_rim_starts import _policy_and_env, climb_out_env_cfg
+from resnav.eval.loco_rim_starts import CLIMB_OUT_DURATION_S, _policy_and_env, climb_out_env_cfg
 
 DEPTH_BINS = ((0.0, 0.15), (0.15, 0.25), (0.25, 0.4), (0.4, 1.0))
 RADIUS_BINS = ((0.0, 0.4), (0.4, 0.6), (0.6, 2.0))
-DURATION_S = 4.4
 
 
 @torch.inference_mode()
 def climb_outs(policy_path: Path, seed: int, depth: tuple[float, float], num_envs: int) -> list[tuple]:
     """One row (pit depth, pit radius, fell, stuck, out) per climb-out robot."""
-    cfg = climb_out_env_cfg(num_envs, seed, 6, DURATION_S)
+    cfg = climb_out_env_cfg(num_envs, seed, 6)
     cfg = replace(cfg, terrain=replace(cfg.terrain, pits=replace(cfg.terrain.pits, depth=depth)))
     policy, env = _policy_and_env(policy_path, cfg)
     walk = env.started_walk_in.clone()
     ended = torch.zeros(env.num_envs, dtype=torch.bool)
     fell = torch.zeros_like(ended)
     obs = env.get_observations()
-    for _ in range(math.ceil(DURATION_S / env.step_dt)):
+    for _ in range(math.ceil(CLIMB_OUT_DURATION_S / env.step_dt)):
         obs, _, dones, _ = env.step(policy(obs["actor"]))
         fell |= dones & fell_this_step(env) & ~ended
         ended |= dones

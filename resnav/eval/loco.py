@@ -118,11 +118,10 @@ def main(
     if back_out and not walk_ins:
         raise SystemExit("--back-out: only with --walk-ins")
     if climb_outs:
-        from resnav.eval.loco_rim_starts import climb_out_env_cfg, evaluate_walk_ins
+        from resnav.eval.loco_rim_starts import CLIMB_OUT_DURATION_S, climb_out_env_cfg, evaluate_walk_ins
 
-        duration_s = 4.4  # 0.4 s toward the pit, 4 s backing away, as the ``climb_out`` preset's starts
-        cfg = climb_out_env_cfg(num_envs, seed, 6 if level is None else level, duration_s)
-        result = evaluate_walk_ins(path, cfg, duration_s, progress=not as_json)
+        cfg = climb_out_env_cfg(num_envs, seed, 6 if level is None else level)
+        result = evaluate_walk_ins(path, cfg, CLIMB_OUT_DURATION_S, progress=not as_json)
     elif walk_ins:
         from resnav.eval.loco_rim_starts import evaluate_walk_ins, walk_in_env_cfg
 

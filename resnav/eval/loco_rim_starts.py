@@ -35,6 +35,7 @@ from resnav.rl.presets import get_preset
 
 RIM_COMMANDS = ("random", "away", "toward")  # the command's direction at a rim start
 CLIMB_OUT_HOLD_S = 0.4  # [s] a climb-out start walks toward its pit this long before backing away
+CLIMB_OUT_DURATION_S = 4.4  # [s] then backs away for 4 s, as the ``climb_out`` preset's starts
 
 
 def rim_start_env_cfg(num_envs: int = 64, seed: int = 0, level: int = 6, duration_s: float = 5.0) -> LocomotionEnvCfg:
@@ -153,7 +154,9 @@ def walk_in_env_cfg(
     )
 
 
-def climb_out_env_cfg(num_envs: int = 64, seed: int = 0, level: int = 6, duration_s: float = 4.4) -> LocomotionEnvCfg:
+def climb_out_env_cfg(
+    num_envs: int = 64, seed: int = 0, level: int = 6, duration_s: float = CLIMB_OUT_DURATION_S
+) -> LocomotionEnvCfg:
     """``walk_in_env_cfg`` with the ``climb_out`` preset's starts: the base centre 0-0.25 m outside the
     rim of an unseen pit, facing it, so the front feet drop into it on landing; 0.4 s toward the
     pit at 0.2-0.5 m/s, then backing away from it at 0.5 m/s to the end of the episode."""

@@ -151,27 +151,24 @@ def loco_back_out() -> tuple[LocomotionEnvCfg, dict]:
 
 
 def loco_climb_out() -> tuple[LocomotionEnvCfg, dict]:
-    """``walk_in_shallow`` whose walk-ins start with the front feet already over the hole (a fine-tune
+    """``back_out`` whose walk-ins start with the front feet already over the hole (a fine-tune
     of ``rough``): half the pit-tile resets that do not start on a rim put the base centre 0-0.25 m
     outside the rim of an unseen pit, facing it, so the front feet drop in as the robot lands; after
     0.4 s toward the pit it is told to back away from it at 0.3-0.8 m/s for 4 s. Every such episode
     practises the one step ``back_out`` showed no policy here can take: lifting a foot out of a
     hole backwards, over the rim its shank rests on.
 
-    A hanging foot costs 2 per metre and second (``foot_in_pit``), and the lift pays 4 per metre at
-    once (``foot_lift``, potential-based: a foot that drops in costs what lifting it back out pays).
+    A hanging foot costs 2 per metre and second (``foot_in_pit``, as in ``back_out``), and the lift
+    pays 4 per metre at once (``foot_lift``, potential-based: a foot that drops in costs what lifting
+    it back out pays).
     Both are added after the clipping, so a stuck robot whose step totals clip to 0 still feels them.
     Its first run (iterations 1500-1800 from 1499) did not learn to get out (locomotion TRAINING.md,
     item 8)."""
-    env, train = loco_walk_in_shallow()
+    env, train = loco_back_out()
     walk_ins = PitWalkInCfg(
         share=0.5, distance=(0.0, 0.25), speed=(0.2, 0.5), hold_s=0.4, back_out_s=4.0, back_out_speed=(0.3, 0.8)
     )
-    rewards = {
-        **env.rewards,
-        "foot_in_pit": RewTerm(pits.foot_in_pit, -2.0, after_clip=True),
-        "foot_lift": RewTerm(pits.FootLiftProgress, 4.0, after_clip=True),
-    }
+    rewards = {**env.rewards, "foot_lift": RewTerm(pits.FootLiftProgress, 4.0, after_clip=True)}
     return replace(env, pit_walk_ins=walk_ins, rewards=rewards), train
 
 
