@@ -84,6 +84,7 @@ def _eval_nav(args: argparse.Namespace) -> int:
         as_json=args.json,
         envs=args.test_envs,
         episode_s=args.episode_s,
+        velocity_limit=args.velocity_limit,
         out=args.out,
         checkpoints=args.checkpoints,
         allow_untrained=args.allow_untrained,
@@ -220,6 +221,12 @@ def build_parser() -> argparse.ArgumentParser:
         "--envs", dest="test_envs", default=None, help="test environments, e.g. Obstacles-50,Pits-0 (default: all six)"
     )
     evaluate_parser.add_argument("--episode-s", type=float, default=18.0, help="episode length [s]")
+    evaluate_parser.add_argument(
+        "--velocity-limit",
+        type=float,
+        default=1.0,
+        help="the speed limit v_bar every robot is given [m/s] (training samples 0.5-1.0)",
+    )
     evaluate_parser.add_argument("--out", type=Path, default=None, help="output folder (default: results/<timestamp>)")
     evaluate_parser.add_argument("--json", action="store_true", help="print one JSON object")
     _add_nav_eval_options(evaluate_parser)

@@ -8,6 +8,7 @@ import math
 import os
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -139,3 +140,14 @@ def test_parsers_name_what_is_wrong() -> None:
     assert parse_seeds("0,1,2") == (0, 1, 2)
     with pytest.raises(ValueError, match="comma-separated"):
         parse_seeds("0;1")
+
+
+def test_velocity_limit_reaches_every_robot_and_a_bad_one_is_refused(loco_policy: str) -> None:
+    cfg = replace(small_cfg(loco_policy, robots=3), velocity_limit=0.6)
+    spec = parse_test_envs("Pits-50")[0]
+    env = CourseEnv(load_course("pits", cfg.lanes), course_env_cfg(env_config("ours"), spec, seed=0, cfg=cfg))
+    assert env.velocity_limit.tolist() == pytest.approx([0.6] * 3)
+    command = env.locomotion_command(torch.tensor([[2.0, 1.0, 0.0]] * 3))  # clipped to the limit for locomotion
+    assert command[:, :2].norm(dim=1).tolist() == pytest.approx([0.6] * 3, abs=1e-5)
+    with pytest.raises(SystemExit, match="--velocity-limit must be > 0"):
+        main(["eval", "--settings", "planner", "--seeds", "0", "--velocity-limit", "0"])

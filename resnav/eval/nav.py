@@ -74,6 +74,7 @@ def main(
     as_json: bool = False,
     envs: str | None = None,
     episode_s: float = 18.0,
+    velocity_limit: float = 1.0,
     out: Path | None = None,
     checkpoints: Path | None = None,
     allow_untrained: bool = False,
@@ -83,7 +84,9 @@ def main(
         names, seed_list = parse_settings(settings), parse_seeds(seeds)
         if robots < 1 or episode_s <= 0:
             raise ValueError(f"--robots must be >= 1 and --episode-s > 0, got {robots} and {episode_s}")
-        cfg = EvalConfig(num_robots=robots, episode_s=episode_s, loco_policy=loco_policy)
+        if velocity_limit <= 0:
+            raise ValueError(f"--velocity-limit must be > 0 m/s, got {velocity_limit}")
+        cfg = EvalConfig(num_robots=robots, episode_s=episode_s, velocity_limit=velocity_limit, loco_policy=loco_policy)
         out_dir, results = run_evaluation(
             names, seed_list, cfg, envs, out, checkpoints=checkpoints, allow_untrained=allow_untrained
         )
