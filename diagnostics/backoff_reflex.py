@@ -4,9 +4,11 @@
 
 Runs a learned setting on a course twice: as it is, and with a reflex that overrides its command
 whenever a foot is more than ``--depth`` below the pit-filled ground (privileged: the policy itself
-cannot read this). The reflex reverses the last planar command at ``--speed`` for ``--hold-s``
-after the foot was last that deep, then hands back. If the reflex does not lower the falls, no
-navigation-level reaction at 10 Hz will: the falls are decided by the locomotion policy.
+cannot read this). The reflex reverses the last planar command (``--direction reverse``), or heads
+straight away from the centre of the nearest pit of the robot's lane (``--direction away``, also
+privileged), at ``--speed`` for ``--hold-s`` after the foot was last that deep, then hands back.
+If the reflex does not lower the falls, no navigation-level reaction at 10 Hz will: the falls are
+decided by the locomotion policy.
 Prints success, fall, in-pit and misstep rates of both runs. Not a test and not part of Table I.
 """
 
@@ -24,15 +26,33 @@ from resnav.eval.runner import run_episode
 from resnav.eval.settings import env_config, find_checkpoint, load_navigator
 from resnav.navigators.base import NavBatch, Navigator
 
+DIRECTIONS = ("reverse", "away")
+
+
+def world_to_base(xy: torch.Tensor, yaw: torch.Tensor) -> torch.Tensor:
+    """Planar world vectors [N, 2] in the base frames of yaw [N]."""
+    c, s = torch.cos(yaw), torch.sin(yaw)
+    return torch.stack([c * xy[:, 0] + s * xy[:, 1], -s * xy[:, 0] + c * xy[:, 1]], dim=1)
+
 
 class BackOffReflex:
     """Wraps a navigator: reverses the last planar command while a foot hangs in a pit (and ``hold_s`` after)."""
 
-    def __init__(self, inner: Navigator, env: CourseEnv, depth: float, speed: float, hold_s: float) -> None:
-        self.inner, self.env, self.depth, self.speed = inner, env, depth, speed
+    def __init__(
+        self, inner: Navigator, env: CourseEnv, depth: float, speed: float, hold_s: float, direction: str = "reverse"
+    ) -> None:
+        if direction not in DIRECTIONS:
+            raise ValueError(f"unknown reflex direction {direction!r}; expected one of {DIRECTIONS}")
+        self.inner, self.env, self.depth, self.speed, self.mode = inner, env, depth, speed, direction
         self.hold_steps = round(hold_s / env.step_dt)
         self.hold = torch.zeros(env.num_envs, dtype=torch.long)
-        self.direction = torch.zeros(env.num_envs, 2)
+        self.direction = torch.zeros(env.num_envs, 2)  # base frame ("reverse") or world frame ("away")
+        features = env.course.terrain.features
+        centres = [
+            [(features[fid - 1].shape.cx, features[fid - 1].shape.cy) for fid in env.course.lane_feature_ids(lane)]
+            for lane in env.lane.tolist()
+        ]
+        self.pit_centres = torch.tensor(centres, dtype=torch.float32)  # [N, F, 2] the lane's feature centres
 
     def reset(self, env_ids: torch.Tensor) -> None:
         self.inner.reset(env_ids)
@@ -45,10 +65,17 @@ class BackOffReflex:
         speed = planar.norm(dim=1, keepdim=True)
         back = torch.where(speed > 1e-3, -planar / speed.clamp_min(1e-3), torch.tensor([-1.0, 0.0]))
         fresh = deep & (self.hold == 0)
-        self.direction[fresh] = back[fresh]
+        if self.mode == "reverse":
+            self.direction[fresh] = back[fresh]
+        else:
+            offset = self.env.state.base_pos_w[:, None, :2] - self.pit_centres  # [N, F, 2] from each centre
+            nearest = offset.norm(dim=2).argmin(dim=1)
+            away = offset[torch.arange(len(nearest)), nearest]
+            self.direction[fresh] = (away / away.norm(dim=1, keepdim=True).clamp_min(1e-6))[fresh]
         self.hold = torch.where(deep, torch.full_like(self.hold, self.hold_steps), (self.hold - 1).clamp(min=0))
         on = self.hold > 0
-        action[on, :2] = self.direction[on] * self.speed
+        heading = self.direction if self.mode == "reverse" else world_to_base(self.direction, self.env.base_yaw)
+        action[on, :2] = heading[on] * self.speed
         action[on, 2] = 0.0
         return action
 
@@ -76,10 +103,13 @@ def main() -> None:
     parser.add_argument("--depth", type=float, default=0.1, help="[m] foot depth that triggers the reflex")
     parser.add_argument("--speed", type=float, default=0.6, help="[m/s] back-off speed")
     parser.add_argument("--hold-s", type=float, default=1.0, help="[s] back off this long after the last deep foot")
+    parser.add_argument(
+        "--direction", choices=DIRECTIONS, default="reverse", help="reverse the command, or head away from the pit"
+    )
     args = parser.parse_args()
     checkpoint = args.checkpoint or find_checkpoint(args.setting, 0)
     cfg = EvalConfig(num_robots=args.robots, course_seed=args.course_seed)
-    reflex = {"depth": args.depth, "speed": args.speed, "hold_s": args.hold_s}
+    reflex = {"depth": args.depth, "speed": args.speed, "hold_s": args.hold_s, "direction": args.direction}
     for spec in parse_test_envs(args.envs):
         for name, options in (("as trained", None), ("with the reflex", reflex)):
             s = run(args.setting, checkpoint, spec, cfg, options)
