@@ -1,11 +1,14 @@
 """Navigation env throughput: env steps/s (10 Hz) and physics steps/s (200 Hz), with a breakdown.
 
     python benchmarks/bench_nav_env.py [--envs 64 256] [--steps 10] [--torch-threads 1] [--policy PATH]
+        [--level L] [--pit-walls on off]
 
 Each navigation step runs 5 locomotion-policy steps over 4 physics steps each (20 physics steps).
 Actions are a fixed forward command with noise. The breakdown splits the wall time into the
 batched physics, the locomotion policy (its observation terms and MLP), the navigation
-observation groups and the rest (rewards, terminations, resets, histories).
+observation groups and the rest (rewards, terminations, resets, histories). ``--level`` puts every
+env on one curriculum row (9: the most obstacles and pits); ``--pit-walls`` times the world with
+and without the boxes that line the pits (``sim/pit_walls.py``).
 """
 
 from __future__ import annotations
@@ -47,8 +50,13 @@ class TimedController:
         return getattr(self.controller, name)
 
 
-def bench(num_envs: int, steps: int, policy: str | None, torch_threads: int | None) -> dict[str, float]:
+def bench(
+    num_envs: int, steps: int, policy: str | None, torch_threads: int | None, level: int | None, pit_walls: bool
+) -> dict[str, float]:
     cfg = replace(NavigationEnvCfg(), num_envs=num_envs, loco_policy=policy, torch_threads=torch_threads)
+    cfg = replace(cfg, physics=replace(cfg.physics, pit_walls=pit_walls))
+    if level is not None:
+        cfg = replace(cfg, curriculum=False, fixed_level=level)
     env = NavigationEnv(cfg, verbose=False)
     env.sim.step = timed("physics", env.sim.step)
     env.loco = TimedController(env.loco)
@@ -85,15 +93,21 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=10, help="navigation steps to time (after 2 warm-up steps)")
     parser.add_argument("--torch-threads", type=int, default=1, help="NavigationEnvCfg.torch_threads (0: torch's)")
     parser.add_argument("--policy", default=None, help="TorchScript locomotion policy (default: the shipped one)")
+    parser.add_argument(
+        "--level", type=int, default=None, help="one curriculum row for every env (default: curriculum)"
+    )
+    parser.add_argument("--pit-walls", nargs="+", choices=("on", "off"), default=["on"], help="PhysicsConfig.pit_walls")
     args = parser.parse_args()
     threads = args.torch_threads or None
-    for n in args.envs:
-        r = bench(n, args.steps, args.policy, threads)
-        shares = "  ".join(f"{k[6:]} {100 * v:.0f}%" for k, v in r.items() if k.startswith("share_"))
-        print(
-            f"{n:5d} envs: {r['env_steps_per_s']:7.0f} env steps/s  {r['physics_steps_per_s']:8.0f} physics steps/s  "
-            f"{r['ms_per_step']:6.1f} ms/step  torch threads {torch.get_num_threads()}  [{shares}]"
-        )
+    for walls in args.pit_walls:
+        for n in args.envs:
+            r = bench(n, args.steps, args.policy, threads, args.level, walls == "on")
+            shares = "  ".join(f"{k[6:]} {100 * v:.0f}%" for k, v in r.items() if k.startswith("share_"))
+            print(
+                f"pit walls {walls:3s} {n:5d} envs: {r['env_steps_per_s']:7.0f} env steps/s  "
+                f"{r['physics_steps_per_s']:8.0f} physics steps/s  {r['ms_per_step']:6.1f} ms/step  "
+                f"torch threads {torch.get_num_threads()}  [{shares}]"
+            )
 
 
 if __name__ == "__main__":

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from resnav.sim import MujocoCpuBackend, build_world
+from resnav.sim import MujocoCpuBackend, build_world, terrain_world
 from resnav.terrain import FootHeightScan, TraversabilityMap, height_layers
 from resnav.terrain.shapes import Box
 from resnav.utils.rotations import yaw_from_quat
@@ -18,9 +18,9 @@ HIDDEN = torch.tensor([[True, False]])  # the one feature is a perception failur
 
 def test_foot_over_invisible_pit_sinks_below_the_perceived_surface(stand_targets):
     # a 50 cm square pit, 0.6 m deep, under the LF foot of a robot standing at the origin;
-    # the foot drops in, wedges at the pit wall and the robot tips toward it
+    # the foot drops in and the robot tips toward it (the pit lined with walls, as in the envs)
     terrain, _ = flat_with([("pit", Box(0.46, 0.30, 0.25, 0.25), 0.6)], size=4.0)
-    sim = MujocoCpuBackend(build_world(terrain=terrain.true), num_envs=1)
+    sim = MujocoCpuBackend(terrain_world(terrain), num_envs=1)
     place_standing(sim)
     for _ in range(50):  # 1 s of standing targets
         state = sim.step(stand_targets[None], substeps=4)

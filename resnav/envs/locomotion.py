@@ -27,7 +27,7 @@ from resnav.envs.mdp.commands import VelocityCommand, VelocityCommandCfg
 from resnav.envs.mdp.curriculum import TerrainCurriculum
 from resnav.envs.mdp.pit_starts import PitEdgeStarts, PitStartCfg, PitWalkInCfg
 from resnav.robot import DEFAULT_JOINT_POS, JOINT_NAMES, STAND_BASE_HEIGHT, RobotConfig
-from resnav.sim import MujocoCpuBackend, PhysicsConfig, build_world
+from resnav.sim import MujocoCpuBackend, PhysicsConfig, terrain_world
 from resnav.sim.randomization import model_variants
 from resnav.terrain import FeatureVisibility, FootHeightScan, TerrainConfig, generate_terrain, height_layers
 from resnav.terrain.config import Ramp
@@ -136,7 +136,7 @@ class LocomotionEnv(VecEnv):
         # Terrain, physics, perception.
         self.training_terrain = generate_terrain(cfg.terrain)
         terrain = self.training_terrain.terrain
-        model = build_world(terrain=terrain.true, robot=cfg.robot, physics=cfg.physics)
+        model = terrain_world(terrain, cfg.robot, cfg.physics)
         self.sim = MujocoCpuBackend(model, self.num_envs, nthread=cfg.nthread)
         variants, self.variant_table = model_variants(model, cfg.frictions, cfg.added_base_masses)
         self.sim.set_model_variants(variants)

@@ -43,7 +43,7 @@ from resnav.envs.mdp.nav_events import randomize_base_collision
 from resnav.envs.mdp.pit_starts import PitEdgeStarts, PitStartCfg
 from resnav.navigators.base import NavBatch
 from resnav.robot import DEFAULT_JOINT_POS, STAND_BASE_HEIGHT, RobotConfig
-from resnav.sim import MujocoCpuBackend, PhysicsConfig, build_world
+from resnav.sim import MujocoCpuBackend, PhysicsConfig, terrain_world
 from resnav.sim.randomization import model_variants
 from resnav.terrain import (
     PLANNER_MAP,
@@ -209,7 +209,7 @@ class NavigationEnv(VecEnv):
         self.pit_starts: PitEdgeStarts | None = None  # set by the training terrain's ``_build_terrain``
         terrain, layers = self._build_terrain()
         self.terrain, self.terrain_layers = terrain, layers
-        model = build_world(terrain=terrain.true, robot=cfg.robot, physics=cfg.physics)
+        model = terrain_world(terrain, cfg.robot, cfg.physics)
         self.sim = MujocoCpuBackend(model, n, nthread=cfg.nthread)
         variants, self.variant_table = model_variants(model, cfg.frictions, cfg.added_base_masses)
         if cfg.randomize_base_collision:

@@ -14,7 +14,9 @@ import numpy as np
 
 from resnav.robot import RobotConfig, robot_spec
 from resnav.robot.build_mjcf import WORLD_CONAFFINITY, WORLD_CONTYPE
+from resnav.sim.pit_walls import pit_wall_geoms
 from resnav.terrain.grid import HeightGrid
+from resnav.terrain.terrain import Terrain
 
 _INTEGRATORS = {
     "euler": mujoco.mjtIntegrator.mjINT_EULER,
@@ -45,6 +47,9 @@ class PhysicsConfig:
     impratio: float = 1.0
     noslip_iterations: int = 3
     ground_friction: float = 1.0
+    # Box geoms line every pit wall: a robot geom that hits a heightfield cliff fast gets trapped
+    # inside the solid ground (``sim/pit_walls.py``). False: the bare heightfield, as before.
+    pit_walls: bool = True
 
     def __post_init__(self) -> None:
         for name, table in (("integrator", _INTEGRATORS), ("solver", _SOLVERS), ("cone", _CONES)):
@@ -95,6 +100,15 @@ def build_world(
     ``dict(type=mujoco.mjtGeom.mjGEOM_BOX, size=[...], pos=[...])``) that collide with the robot.
     """
     return world_spec(terrain, robot, physics, props).compile()
+
+
+def terrain_world(
+    terrain: Terrain, robot: RobotConfig | None = None, physics: PhysicsConfig | None = None
+) -> mujoco.MjModel:
+    """The world on ``terrain.true``, with its pits lined by boxes if ``physics.pit_walls``."""
+    physics = physics or PhysicsConfig()
+    walls = pit_wall_geoms(terrain) if physics.pit_walls else []
+    return build_world(terrain.true, robot, physics, walls)
 
 
 def add_world_geom(spec: mujoco.MjSpec, **attributes) -> mujoco.MjsGeom:
