@@ -148,7 +148,8 @@ def small_eval_cfg(pits: Ramp | None = None, duration_s: float = 4.0, back_out_s
 def test_the_walking_policy_steps_into_the_pits_and_a_statue_does_not(tmp_path: Path):
     walker = evaluate_walk_ins(SHIPPED_POLICY_DIR / "policy.pt", small_eval_cfg(), duration_s=2.5, progress=False)
     assert walker["walk_ins"] == 8  # the two pit columns of four
-    assert walker["misstep_rate"] >= 0.75, walker
+    # at least half step in (6 of 8 before the pit walls, whose tops hold a foot within 4 cm of the rim)
+    assert walker["misstep_rate"] >= 0.5, walker
     assert walker["fall_rate"] <= walker["misstep_rate"]
     path = tmp_path / "statue.pt"
     torch.jit.script(Statue()).save(str(path))
@@ -161,7 +162,7 @@ def test_the_back_out_eval_counts_the_robots_left_in_a_pit():
     assert cfg.pit_walk_ins.hold_s == 1.5 and cfg.pit_walk_ins.back_out_speed == (0.5, 0.5)
     assert small_eval_cfg().pit_walk_ins.back_out_s == 0.0, "no back-out phase unless asked for"
     walker = evaluate_walk_ins(SHIPPED_POLICY_DIR / "policy.pt", cfg, duration_s=3.0, progress=False)
-    assert walker["misstep_rate"] >= 0.75, walker
+    assert walker["misstep_rate"] >= 0.5, walker
     stepped = walker["misstep_rate"]
     out_of_pit = walker["out_of_pit_after_misstep_rate"] * stepped
     # every robot that stepped in ends fallen, off the terrain, stuck or out of the pit
@@ -293,7 +294,7 @@ def test_the_climb_out_eval_starts_over_the_hole_and_counts_a_statue_as_stuck(tm
     path = tmp_path / "statue.pt"
     torch.jit.script(Statue()).save(str(path))
     statue = evaluate_walk_ins(path, cfg, duration_s=1.0, progress=False)
-    assert statue["misstep_rate"] >= 0.75, statue
+    assert statue["misstep_rate"] >= 0.5, statue  # the front feet of most drop in (not those on a pit wall's top)
     assert statue["out_of_pit_after_misstep_rate"] <= 0.25, statue
 
 
