@@ -107,7 +107,8 @@ def terrain_world(
 ) -> mujoco.MjModel:
     """The world on ``terrain.true``, with its pits lined by boxes if ``physics.pit_walls``."""
     physics = physics or PhysicsConfig()
-    walls = pit_wall_geoms(terrain) if physics.pit_walls else []
+    friction = [physics.ground_friction, 0.005, 0.0001]  # the heightfield's
+    walls = [wall | {"friction": friction} for wall in pit_wall_geoms(terrain)] if physics.pit_walls else []
     return build_world(terrain.true, robot, physics, walls)
 
 
