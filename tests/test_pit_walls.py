@@ -41,7 +41,7 @@ def test_walls_line_every_pit_just_inside_its_outline_and_below_the_rim() -> Non
         gap = shape.sdf(face[:, 0], face[:, 1])
         # the face's middle stands inside the outline, in front of the cliff cell; no part of it
         # reaches further in than the inset (plus the ring's sagitta); its ends may run on into the rim
-        assert gap[len(gap) // 2] < 0 and (gap > -cfg.inset - 0.03).all(), (geom["name"], gap)
+        assert gap[len(gap) // 2] < 0 and (gap > -terrain.true.resolution - 0.03).all(), (geom["name"], gap)
         top = geom["pos"][2] + geom["size"][2]
         bottom = geom["pos"][2] - geom["size"][2]
         assert -0.01 < top < 0.0 and bottom < -DEPTH  # flush under the rim, down past the floor
