@@ -36,7 +36,8 @@ def world_to_base(xy: torch.Tensor, yaw: torch.Tensor) -> torch.Tensor:
 
 
 class BackOffReflex:
-    """Wraps a navigator: reverses the last planar command while a foot hangs in a pit (and ``hold_s`` after)."""
+    """Wraps a navigator: while a foot hangs in a pit (and ``hold_s`` after) it backs off, reversing the
+    last planar command or heading away from the pit (``direction``)."""
 
     def __init__(
         self, inner: Navigator, env: CourseEnv, depth: float, speed: float, hold_s: float, direction: str = "reverse"
