@@ -25,14 +25,9 @@ from resnav.eval.metrics import robot_metrics, summarize
 from resnav.eval.runner import run_episode
 from resnav.eval.settings import env_config, find_checkpoint, load_navigator
 from resnav.navigators.base import NavBatch, Navigator
+from resnav.utils.rotations import yaw_frame_xy
 
 DIRECTIONS = ("reverse", "away")
-
-
-def world_to_base(xy: torch.Tensor, yaw: torch.Tensor) -> torch.Tensor:
-    """Planar world vectors [N, 2] in the base frames of yaw [N]."""
-    c, s = torch.cos(yaw), torch.sin(yaw)
-    return torch.stack([c * xy[:, 0] + s * xy[:, 1], -s * xy[:, 0] + c * xy[:, 1]], dim=1)
 
 
 class BackOffReflex:
@@ -75,7 +70,7 @@ class BackOffReflex:
             self.direction[fresh] = (away / away.norm(dim=1, keepdim=True).clamp_min(1e-6))[fresh]
         self.hold = torch.where(deep, torch.full_like(self.hold, self.hold_steps), (self.hold - 1).clamp(min=0))
         on = self.hold > 0
-        heading = self.direction if self.mode == "reverse" else world_to_base(self.direction, self.env.base_yaw)
+        heading = self.direction if self.mode == "reverse" else yaw_frame_xy(self.direction, self.env.base_yaw)
         action[on, :2] = heading[on] * self.speed
         action[on, 2] = 0.0
         return action

@@ -40,3 +40,11 @@ def tilt_angle(projected_gravity_b: torch.Tensor) -> torch.Tensor:
 def wrap_angle(angle: torch.Tensor) -> torch.Tensor:
     """Wrap angles to [-pi, pi)."""
     return torch.remainder(angle + torch.pi, 2 * torch.pi) - torch.pi
+
+
+def yaw_frame_xy(xy_w: torch.Tensor, yaw: torch.Tensor) -> torch.Tensor:
+    """Planar world vectors ``xy_w`` [N, ..., 2] in the yaw frames ``yaw`` [N] (x forward, y left)."""
+    shape = (-1,) + (1,) * (xy_w.dim() - 2)
+    c, s = torch.cos(yaw).view(shape), torch.sin(yaw).view(shape)
+    x, y = xy_w[..., 0], xy_w[..., 1]
+    return torch.stack([c * x + s * y, -s * x + c * y], dim=-1)

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import torch
 
-from resnav.utils.rotations import wrap_angle
+from resnav.utils.rotations import wrap_angle, yaw_frame_xy
 
 
 @dataclass
@@ -67,9 +67,7 @@ class VelocityCommand:
         """Commands of ``envs`` [N] (bool): ``speed`` [N] along world ``direction_w`` [N, 2], no turning.
 
         Called every step, it keeps the robot on its world direction as it turns."""
-        c, s = torch.cos(base_yaw), torch.sin(base_yaw)
-        x, y = direction_w[:, 0], direction_w[:, 1]
-        planar_b = torch.stack([c * x + s * y, -s * x + c * y], dim=1) * speed[:, None]
+        planar_b = yaw_frame_xy(direction_w, base_yaw) * speed[:, None]
         self.value[:, :2] = torch.where(envs[:, None], planar_b, self.value[:, :2])
         self.value[:, 2] = torch.where(envs, torch.zeros_like(self.value[:, 2]), self.value[:, 2])
         self.heading_mode &= ~envs

@@ -9,7 +9,7 @@ from __future__ import annotations
 import torch
 
 from resnav.envs.mdp.contacts import BASE_ID, THIGH_IDS
-from resnav.utils.rotations import wrap_angle
+from resnav.utils.rotations import wrap_angle, yaw_frame_xy
 
 EXT_FORCE_IDS = [BASE_ID, *THIGH_IDS]  # bodies whose external force direction the critic sees
 
@@ -37,17 +37,14 @@ def external_force_directions(env, threshold: float = 1.0) -> torch.Tensor:
     ``threshold`` newtons of horizontal force gets a zero vector, the others a unit vector.
     """
     f = env.contact_force_sum_w[:, EXT_FORCE_IDS, :2] / env.cfg.nav_decimation
-    c, s = torch.cos(env.base_yaw)[:, None], torch.sin(env.base_yaw)[:, None]
-    f_b = torch.stack([c * f[..., 0] + s * f[..., 1], -s * f[..., 0] + c * f[..., 1]], dim=-1)
+    f_b = yaw_frame_xy(f, env.base_yaw)
     norm = f_b.norm(dim=-1, keepdim=True)
     return torch.where(norm > threshold, f_b / norm.clamp(min=1e-6), torch.zeros_like(f_b)).flatten(1)
 
 
 def target_position_b(env) -> torch.Tensor:
     """Target position relative to the base, in the base yaw frame (x forward, y left): [N, 2]."""
-    d = env.target_pos_w[:, :2] - env.state.base_pos_w[:, :2]
-    c, s = torch.cos(env.base_yaw), torch.sin(env.base_yaw)
-    return torch.stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]], dim=1)
+    return yaw_frame_xy(env.target_pos_w[:, :2] - env.state.base_pos_w[:, :2], env.base_yaw)
 
 
 def target_heading_b(env) -> torch.Tensor:
