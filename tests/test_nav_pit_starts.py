@@ -21,7 +21,8 @@ TOP_LEVEL = 2  # the top row of the small terrain: pits on every pit tile
 
 @pytest.fixture(scope="module")
 def env() -> NavigationEnv:
-    cfg = nav_recovery_practice(get_preset("nav", "ours")[0])
+    cfg, train = get_preset("nav", "ours_recovery")
+    assert cfg == nav_recovery_practice(get_preset("nav", "ours")[0]) and train["save_interval"] == 5
     assert cfg.pit_starts.share > 0 and cfg.rewards["foot_in_pit"].weight < 0
     terrain = small_pit_terrain(cfg.terrain)
     cfg = replace(

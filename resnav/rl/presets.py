@@ -231,8 +231,9 @@ def nav_ppo_cfg(memory: bool = True, latent_loss_coef: float = 1.0, steps: int =
 def nav_ours() -> tuple[NavigationEnvCfg, dict]:
     """Ours: all observations, LSTM memory, latent regularization; 50 % of features visible.
 
-    The recovery practice of ``nav_recovery_practice`` is off: fine-tuning the shipped iteration 360
-    with it lowered validation Pits-50 (``checkpoints/navigation/ours/seed_0/TRAINING.md``).
+    The recovery practice of ``nav_recovery_practice`` is off here (the ``ours_recovery`` fine-tune
+    has it): on the bare heightfield, fine-tuning the shipped iteration 360 with it lowered
+    validation Pits-50 (``checkpoints/navigation/ours/seed_0/TRAINING.md``).
     """
     return NavigationEnvCfg(num_envs=512, visibility=0.5), nav_ppo_cfg()
 
@@ -244,6 +245,15 @@ def nav_recovery_practice(
     unseen pit, and a foot hanging in a pit costs ``-foot_weight`` per metre and second."""
     rewards = {**env.rewards, "foot_in_pit": RewTerm(pits.foot_in_pit, foot_weight)}
     return replace(env, pit_starts=PitStartCfg(share=rim_share), rewards=rewards)
+
+
+def nav_ours_recovery() -> tuple[NavigationEnvCfg, dict]:
+    """Ours with ``nav_recovery_practice``, saved every 5 iterations: a fine-tune of a trained Ours
+    checkpoint (resume it in a run folder of its own), whose checkpoints neighbouring by a few
+    iterations differ enough on the validation courses to be worth selecting among."""
+    env, train = nav_ours()
+    train["save_interval"] = 5
+    return nav_recovery_practice(env), train
 
 
 def nav_oracle() -> tuple[NavigationEnvCfg, dict]:
@@ -304,6 +314,7 @@ PRESETS: dict[str, dict[str, Callable[[], tuple[object, dict]]]] = {
     },
     "nav": {
         "ours": nav_ours,
+        "ours_recovery": nav_ours_recovery,
         "oracle": nav_oracle,
         "nopro": nav_nopro,
         "noext": nav_noext,
