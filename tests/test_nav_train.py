@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 import torch
@@ -13,6 +14,7 @@ from resnav.envs.navigation import NavigationEnv
 from resnav.eval.settings import env_config
 from resnav.navigators.policy import PolicyNavigator
 from resnav.rl.presets import PRESETS, get_preset
+from resnav.rl.runner import update_on_threads
 
 
 @pytest.fixture
@@ -91,3 +93,18 @@ def test_train_nav_drives_the_given_locomotion_policy(loco_policy, tmp_path: Pat
     policy.unlink()
     with pytest.raises(SystemExit, match="which is missing"):
         main([*ship, str(tmp_path / "elsewhere")])
+
+
+def test_the_ppo_update_runs_on_its_own_thread_count_and_restores_the_envs() -> None:
+    seen = []
+    alg = SimpleNamespace(update=lambda: seen.append(torch.get_num_threads()) or {"value": 1.0})
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        update_on_threads(alg, 2)
+        assert alg.update() == {"value": 1.0}
+        assert seen == [2] and torch.get_num_threads() == 1
+        with pytest.raises(ValueError, match="threads must be >= 1"):
+            update_on_threads(alg, 0)
+    finally:
+        torch.set_num_threads(before)

@@ -44,6 +44,27 @@ class ResnavRunner(OnPolicyRunner):
         return infos
 
 
+def update_on_threads(alg, threads: int) -> None:
+    """Make ``alg.update()`` run on ``threads`` torch threads, restoring the caller's count after.
+
+    The navigation env keeps torch on one thread while it steps (``NavigationEnvCfg.torch_threads``:
+    the MuJoCo rollout has the cores), which would otherwise leave PPO's update, with nothing to
+    share the cores with, on one thread too."""
+    if threads < 1:
+        raise ValueError(f"threads must be >= 1, got {threads}")
+    update = alg.update
+
+    def update_with_threads(*args, **kwargs):
+        collection_threads = torch.get_num_threads()
+        torch.set_num_threads(threads)
+        try:
+            return update(*args, **kwargs)
+        finally:
+            torch.set_num_threads(collection_threads)
+
+    alg.update = update_with_threads
+
+
 def checkpoints_in(run_dir: Path) -> list[tuple[int, Path]]:
     """Every ``model_<it>.pt`` in ``run_dir`` as (iteration, path), by iteration."""
     return sorted((int(m.group(1)), p) for p in Path(run_dir).glob("model_*.pt") if (m := _CHECKPOINT.search(p.name)))

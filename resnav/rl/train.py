@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import os
 import time
 from pathlib import Path
 
 import torch
 
 from resnav.rl.presets import get_preset
-from resnav.rl.runner import ResnavRunner, latest_checkpoint, recorded_loco_policy
+from resnav.rl.runner import ResnavRunner, latest_checkpoint, recorded_loco_policy, update_on_threads
 from resnav.utils.config_io import dump_yaml
 
 
@@ -70,6 +71,7 @@ def train(
 
     env = make_env(task, env_cfg)
     runner = ResnavRunner(env, train_cfg, log_dir=str(run_dir), device="cpu")
+    update_on_threads(runner.alg, os.cpu_count() or 1)
     if checkpoint is not None:
         runner.load(str(checkpoint))
         runner.current_learning_iteration += 1
