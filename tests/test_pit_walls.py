@@ -9,6 +9,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from resnav.eval.play import render_world
 from resnav.robot.build_mjcf import FOOT_RADIUS, ROBOT_CONAFFINITY, ROBOT_CONTYPE
 from resnav.sim import add_world_geom, world_spec
 from resnav.sim.pit_walls import PitWallConfig, pit_wall_geoms
@@ -78,3 +79,13 @@ def test_a_fast_foot_hitting_a_pit_wall_falls_to_the_floor_only_with_walls(walls
     else:  # the bare heightfield holds it inside the rim at mid-depth (MuJoCo's deep-penetration contacts;
         # alone the ball needs 7 m/s or more for it, a foot under the robot's weight far less)
         assert x > 0.0 and z > -0.5, (x, z)
+
+
+@pytest.mark.parametrize("walls", [True, False])
+def test_the_renderer_shows_the_walls_of_the_pits_in_its_crop_when_the_sim_has_them(walls: bool) -> None:
+    terrain, _ = flat_with([("pit", Box(-2.0, 0.0, 0.4, 0.4), DEPTH), ("pit", Disc(2.5, 0.0, 0.4), DEPTH)])
+    model = render_world(terrain, center=(-2.0, 0.0), crop_half_size=1.5, pit_walls=walls)
+    names = [model.geom(g).name for g in range(model.ngeom)]
+    shown = {name.split("_")[2] for name in names if name.startswith("pit_wall_")}
+    assert shown == ({"0"} if walls else set())  # the box pit's walls; the disc lies outside the crop
+    assert sum(name.startswith("pit_wall_0_") for name in names) == (4 if walls else 0)

@@ -51,7 +51,13 @@ class RunFilm:
             start, target = env.course.starts[lane], env.course.targets[lane]
             center = (float(start[0] + target[0]) / 2, float(start[1]))
             renderer = EnvRenderer(
-                env.sim, env.course.terrain.true, center, crop_half_size=3.5, width=self.width, height=self.height
+                env.sim,
+                env.course.terrain,
+                center,
+                env.cfg.physics.pit_walls,
+                crop_half_size=3.5,
+                width=self.width,
+                height=self.height,
             )
             for flag in (mujoco.mjtRndFlag.mjRND_SHADOW, mujoco.mjtRndFlag.mjRND_REFLECTION):
                 renderer.renderer.scene.flags[flag] = False

@@ -18,31 +18,46 @@ from resnav.envs.loco_controller import SHIPPED_POLICY_DIR
 from resnav.envs.locomotion import LocomotionEnv
 from resnav.eval.loco import eval_env_cfg
 from resnav.sim import build_world
-from resnav.terrain.grid import HeightGrid
+from resnav.sim.pit_walls import pit_wall_geoms
+from resnav.terrain.terrain import Terrain
 
 _FULL = int(mujoco.mjtState.mjSTATE_FULLPHYSICS)
+
+
+def render_world(
+    terrain: Terrain, center: tuple[float, float], crop_half_size: float, pit_walls: bool
+) -> mujoco.MjModel:
+    """The world on a ``crop`` of ``terrain.true`` around ``center``, with the pit walls inside the
+    crop if the simulated world has them (``PhysicsConfig.pit_walls``)."""
+    grid = terrain.true.crop(center, crop_half_size)
+    (x0, y0), (nx, ny) = grid.origin, grid.shape
+    x1, y1 = x0 + (nx - 1) * grid.resolution, y0 + (ny - 1) * grid.resolution
+    walls = pit_wall_geoms(terrain) if pit_walls else []
+    inside = [w for w in walls if x0 <= w["pos"][0] <= x1 and y0 <= w["pos"][1] <= y1]
+    return build_world(terrain=grid, props=inside)
 
 
 class EnvRenderer:
     """Renders envs of a batched sim with a camera that follows the base.
 
     The renderer gets its own copy of the world with only a ``crop`` of the terrain around
-    ``center``: software GL draws every heightfield triangle, and the full training grid
-    has four million.
+    ``center`` (``render_world``): software GL draws every heightfield triangle, and the full
+    training grid has four million.
     """
 
     def __init__(
         self,
         sim,
-        terrain: HeightGrid,
+        terrain: Terrain,
         center: tuple[float, float],
+        pit_walls: bool,
         crop_half_size: float = 12.0,
         width: int = 640,
         height: int = 480,
         distance: float = 3.0,
     ) -> None:
         self.sim = sim
-        model = build_world(terrain=terrain.crop(center, crop_half_size))
+        model = render_world(terrain, center, crop_half_size, pit_walls)
         model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
         model.vis.global_.offheight = max(model.vis.global_.offheight, height)
         self.model = model
@@ -74,7 +89,9 @@ def main(video: Path, checkpoint: Path | None = None, seconds: float = 12.0, see
     policy = torch.jit.load(str(path)).eval()
     cfg = eval_env_cfg(num_envs=4, seed=seed, level=level, duration_s=seconds)
     env = LocomotionEnv(cfg, verbose=False)
-    renderer = EnvRenderer(env.sim, env.training_terrain.terrain.true, tuple(env.spawn_xy[0].tolist()))
+    renderer = EnvRenderer(
+        env.sim, env.training_terrain.terrain, tuple(env.spawn_xy[0].tolist()), cfg.physics.pit_walls
+    )
     fps = 25
     every = max(1, round(1.0 / (fps * env.step_dt)))
     obs = env.get_observations()
