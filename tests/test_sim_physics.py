@@ -10,7 +10,7 @@ import pytest
 import torch
 
 from resnav.robot import CONTACT_BODIES, DEFAULT_JOINT_POS, TOTAL_MASS
-from resnav.sim import MujocoCpuBackend, build_world
+from resnav.sim import MujocoCpuBackend, PhysicsConfig, build_world
 from resnav.terrain.grid import HeightGrid
 from resnav.utils.rotations import tilt_angle
 from tests.conftest import place_standing
@@ -197,3 +197,13 @@ def test_bad_inputs_are_rejected_with_names(flat_model):
         sim.reset(torch.tensor([5]), torch.zeros(1, 3), torch.tensor([[1.0, 0, 0, 0]]), torch.zeros(1, 12))
     with pytest.raises(ValueError, match="root_quat"):
         sim.reset(torch.tensor([0]), torch.zeros(1, 3), torch.zeros(1, 4), torch.zeros(1, 12))
+
+
+def test_physics_options_reach_the_model_and_bad_ones_are_named():
+    model = build_world(physics=PhysicsConfig(ccd_iterations=64, iterations=7))
+    assert model.opt.ccd_iterations == 64 and model.opt.iterations == 7
+    assert build_world().opt.ccd_iterations == PhysicsConfig().ccd_iterations > 35  # MuJoCo's default ran out
+    with pytest.raises(ValueError, match="ccd_iterations"):
+        PhysicsConfig(ccd_iterations=0)
+    with pytest.raises(ValueError, match="cone"):
+        PhysicsConfig(cone="round")

@@ -46,6 +46,9 @@ class PhysicsConfig:
     cone: str = "elliptic"
     impratio: float = 1.0
     noslip_iterations: int = 3
+    # MuJoCo's default of 35 ran out once in an evaluation on the lined pits ("EPA: out of memory
+    # for horizon edges ..., set ccd_iterations to at least 36"), and that contact was lost.
+    ccd_iterations: int = 50
     ground_friction: float = 1.0
     # Box geoms line every pit wall: a robot geom that hits a heightfield cliff fast gets trapped
     # inside the solid ground (``sim/pit_walls.py``). False: the bare heightfield, as before.
@@ -57,8 +60,10 @@ class PhysicsConfig:
                 raise ValueError(f"PhysicsConfig.{name}={getattr(self, name)!r}; expected one of {sorted(table)}")
         if not 0 < self.timestep <= 0.02:
             raise ValueError(f"PhysicsConfig.timestep must be in (0, 0.02] s, got {self.timestep}")
-        if self.iterations < 1 or self.ls_iterations < 1 or self.noslip_iterations < 0:
-            raise ValueError("PhysicsConfig: iterations, ls_iterations must be >= 1 and noslip_iterations >= 0")
+        if self.iterations < 1 or self.ls_iterations < 1 or self.ccd_iterations < 1 or self.noslip_iterations < 0:
+            raise ValueError(
+                "PhysicsConfig: iterations, ls_iterations and ccd_iterations must be >= 1 and noslip_iterations >= 0"
+            )
 
 
 def world_spec(
@@ -79,6 +84,7 @@ def world_spec(
     opt.cone = _CONES[physics.cone]
     opt.impratio = physics.impratio
     opt.noslip_iterations = physics.noslip_iterations
+    opt.ccd_iterations = physics.ccd_iterations
     if terrain is None:
         _add_ground_plane(spec, physics.ground_friction)
     else:
