@@ -11,7 +11,6 @@ contacts and constraint rows per env, and which geom types the contacts are betw
 from __future__ import annotations
 
 import argparse
-import time
 from collections import Counter
 from dataclasses import replace
 
@@ -39,7 +38,6 @@ def profile(env: NavigationEnv) -> dict:
     totals = dict.fromkeys(STAGES, 0.0)
     contacts, rows, pairs = [], [], Counter()
     datas: dict[int, mujoco.MjData] = {}  # one per model variant, warmed up by a first step
-    start = time.perf_counter()
     for env_id in range(env.num_envs):
         model, state = env.sim.physics_state(env_id)
         if id(model) not in datas:
@@ -61,7 +59,6 @@ def profile(env: NavigationEnv) -> dict:
             pairs["-".join(types)] += 1
     steps = env.num_envs * SUBSTEPS
     return {
-        "wall_per_step": (time.perf_counter() - start) / steps,
         "stages": {stage[8:]: total / steps for stage, total in totals.items() if total > 0},
         "contacts": float(np.mean(contacts)),
         "max_contacts": int(np.max(contacts)),
@@ -81,9 +78,9 @@ def main() -> None:
     result = profile(walked_env(args.envs, args.level, args.warmup, args.pit_walls == "on"))
     stages = result["stages"]
     print(
-        f"row {args.level}, {args.envs} envs, {result['ngeom']} geoms: {1e6 * result['wall_per_step']:.1f} us per "
-        f"physics step on one thread; {result['contacts']:.1f} contacts (max {result['max_contacts']}) and "
-        f"{result['rows']:.1f} constraint rows per env"
+        f"row {args.level}, {args.envs} envs, {result['ngeom']} geoms: {result['contacts']:.1f} contacts "
+        f"(max {result['max_contacts']}) and {result['rows']:.1f} constraint rows per env; per physics step "
+        "on one thread:"
     )
     for stage, seconds in sorted(stages.items(), key=lambda kv: -kv[1]):
         print(f"  {stage:16s} {1e6 * seconds:8.1f} us  {100 * seconds / stages['STEP']:5.1f} % of mj_step")
