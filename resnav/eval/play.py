@@ -30,8 +30,8 @@ def render_world(
     """The world on a ``crop`` of ``terrain.true`` around ``center``, with the pit walls inside the
     crop if the simulated world has them (``PhysicsConfig.pit_walls``)."""
     grid = terrain.true.crop(center, crop_half_size)
-    (x0, y0), (nx, ny) = grid.origin, grid.shape
-    x1, y1 = x0 + (nx - 1) * grid.resolution, y0 + (ny - 1) * grid.resolution
+    (x0, y0), (sx, sy) = grid.origin, grid.size
+    x1, y1 = x0 + sx, y0 + sy
     walls = pit_wall_geoms(terrain) if pit_walls else []
     inside = [w for w in walls if x0 <= w["pos"][0] <= x1 and y0 <= w["pos"][1] <= y1]
     return build_world(terrain=grid, props=inside)
