@@ -107,6 +107,7 @@ def _eval_select(args: argparse.Namespace) -> int:
         args.out,
         args.loco_policy,
         args.episode_s,
+        args.last,
     )
 
 
@@ -269,6 +270,7 @@ def build_parser() -> argparse.ArgumentParser:
     select.add_argument("--robots", type=int, default=50, help="robots per run")
     select.add_argument("--course-seed", type=int, default=1, help="course layout seed (0, the test courses, refused)")
     select.add_argument("--first", type=int, default=0, help="skip checkpoints before this iteration")
+    select.add_argument("--last", type=int, default=None, help="skip checkpoints after this iteration")
     select.add_argument("--every", type=int, default=1, help="evaluate every k-th saved checkpoint")
     select.add_argument("--out", type=Path, default=None, help="output folder (default: results/select_<timestamp>)")
     select.add_argument("--episode-s", type=float, default=18.0, help="episode length [s]")

@@ -9,7 +9,7 @@ import pytest
 import torch
 
 from resnav.cli import main
-from resnav.eval.select import best_iteration
+from resnav.eval.select import best_iteration, check_request
 from resnav.rl.averaging import AVERAGED_PARTS, average_checkpoints, average_run
 
 
@@ -49,6 +49,17 @@ def test_select_refuses_the_test_course_and_a_missing_run(tiny_run: Path, tmp_pa
         main(select_args(tmp_path / "missing", tmp_path / "b"))
     with pytest.raises(SystemExit, match="no model_"):
         main(select_args(tiny_run, tmp_path / "c", "--first", "5"))
+    with pytest.raises(SystemExit, match="before --first"):
+        main(select_args(tiny_run, tmp_path / "d", "--first", "1", "--last", "0"))
+
+
+def test_select_window_keeps_the_checkpoints_from_first_to_last(tiny_run: Path) -> None:
+    def iterations(first: int, last: int | None) -> list[int]:
+        return [it for it, _ in check_request(tiny_run, "tiny", 1, first, 1, last)]
+
+    assert iterations(0, None) == [0, 1]
+    assert iterations(0, 0) == [0]  # one checkpoint alone, without a folder of links
+    assert iterations(1, 1) == [1]
 
 
 def test_best_iteration_takes_the_highest_mean_and_the_earliest_on_a_tie() -> None:

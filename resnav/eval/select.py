@@ -35,17 +35,24 @@ SELECTION_COLUMNS = (
 )
 
 
-def check_request(run_dir: Path, setting: str, course_seed: int, first: int, every: int) -> list[tuple[int, Path]]:
-    """The checkpoints to evaluate; a clear error for the test course, an unknown setting or none found."""
+def check_request(
+    run_dir: Path, setting: str, course_seed: int, first: int, every: int, last: int | None = None
+) -> list[tuple[int, Path]]:
+    """The checkpoints with ``first <= iteration <= last`` (every ``every``-th saved one) to evaluate;
+    a clear error for the test course, an unknown setting or none found."""
     if course_seed == TEST_COURSE_SEED:
         raise ValueError(f"course seed {TEST_COURSE_SEED} is the test course; select on another one")
     if setting not in LEARNED:
         raise ValueError(f"unknown learned setting {setting!r}; expected one of {list(LEARNED)}")
     if not Path(run_dir).is_dir():
         raise FileNotFoundError(f"run dir {run_dir} does not exist")
-    found = [(it, path) for it, path in checkpoints_in(run_dir) if it >= first][::every]
+    if last is not None and last < first:
+        raise ValueError(f"--last {last} is before --first {first}")
+    window = [(it, path) for it, path in checkpoints_in(run_dir) if it >= first and (last is None or it <= last)]
+    found = window[::every]
     if not found:
-        raise FileNotFoundError(f"no model_<iteration>.pt at iteration >= {first} in {run_dir}")
+        bounds = f"in [{first}, {last}]" if last is not None else f">= {first}"
+        raise FileNotFoundError(f"no model_<iteration>.pt at iteration {bounds} in {run_dir}")
     return found
 
 
@@ -128,13 +135,14 @@ def main(
     out: Path | None = None,
     loco_policy: str | None = None,
     episode_s: float = 18.0,
+    last: int | None = None,
 ) -> int:
     try:
         if robots < 1 or every < 1 or episode_s <= 0:
             raise ValueError(
                 f"--robots and --every must be >= 1 and --episode-s > 0, got {robots}, {every}, {episode_s}"
             )
-        checkpoints = check_request(Path(run_dir), setting.lower(), course_seed, first, every)
+        checkpoints = check_request(Path(run_dir), setting.lower(), course_seed, first, every, last)
         if loco_policy is None:
             loco_policy = recorded_loco_policy(Path(run_dir))  # the one the run was trained on (None: shipped)
         cfg = EvalConfig(num_robots=robots, episode_s=episode_s, course_seed=course_seed, loco_policy=loco_policy)
