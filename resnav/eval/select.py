@@ -48,8 +48,7 @@ def check_request(
         raise FileNotFoundError(f"run dir {run_dir} does not exist")
     if last is not None and last < first:
         raise ValueError(f"--last {last} is before --first {first}")
-    window = [(it, path) for it, path in checkpoints_in(run_dir) if it >= first and (last is None or it <= last)]
-    found = window[::every]
+    found = checkpoints_in(run_dir, first, last, every)
     if not found:
         bounds = f"in [{first}, {last}]" if last is not None else f">= {first}"
         raise FileNotFoundError(f"no model_<iteration>.pt at iteration {bounds} in {run_dir}")

@@ -66,7 +66,7 @@ def average_run(run_dir: Path, out_dir: Path, first: int, last: int | None = Non
         raise FileNotFoundError(f"run dir {run_dir} does not exist")
     if every < 1:
         raise ValueError(f"every must be >= 1, got {every}")
-    window = [(it, p) for it, p in checkpoints_in(run_dir) if it >= first and (last is None or it <= last)][::every]
+    window = checkpoints_in(run_dir, first, last, every)
     if len(window) < 2:
         found = [it for it, _ in checkpoints_in(run_dir)]
         raise ValueError(f"{run_dir} has {len(window)} checkpoint(s) in [{first}, {last}]; saved: {found}")

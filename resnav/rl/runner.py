@@ -65,9 +65,11 @@ def update_on_threads(alg, threads: int) -> None:
     alg.update = update_with_threads
 
 
-def checkpoints_in(run_dir: Path) -> list[tuple[int, Path]]:
-    """Every ``model_<it>.pt`` in ``run_dir`` as (iteration, path), by iteration."""
-    return sorted((int(m.group(1)), p) for p in Path(run_dir).glob("model_*.pt") if (m := _CHECKPOINT.search(p.name)))
+def checkpoints_in(run_dir: Path, first: int = 0, last: int | None = None, every: int = 1) -> list[tuple[int, Path]]:
+    """The ``model_<it>.pt`` in ``run_dir`` with ``first <= it <= last`` (every ``every``-th saved one)
+    as (iteration, path), by iteration."""
+    found = sorted((int(m.group(1)), p) for p in Path(run_dir).glob("model_*.pt") if (m := _CHECKPOINT.search(p.name)))
+    return [(it, p) for it, p in found if it >= first and (last is None or it <= last)][::every]
 
 
 def latest_checkpoint(run_dir: Path) -> Path | None:
