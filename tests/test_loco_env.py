@@ -138,6 +138,20 @@ def test_train_writes_checkpoints_refuses_to_overwrite_and_resumes(tmp_path):
     assert saved["iter"] == 2 and saved["infos"]["env_state"]["curriculum"]["levels"].shape == (16,)
 
 
+@pytest.mark.parametrize(("save_every_s", "saved"), [(None, [0, 3]), (0.0, [0, 1, 2, 3])])
+def test_the_runner_also_saves_by_time_between_interval_saves(tmp_path, save_every_s, saved):
+    from resnav.rl.runner import ResnavRunner, checkpoints_in
+    from resnav.rl.train import make_env
+
+    env_cfg, train_cfg = get_preset("loco", "tiny")
+    train_cfg["save_interval"] = 100
+    runner = ResnavRunner(make_env("loco", env_cfg), train_cfg, str(tmp_path), save_every_s=save_every_s)
+    runner.learn(4)
+    assert [it for it, _ in checkpoints_in(tmp_path)] == saved
+    with pytest.raises(ValueError, match="save_every_s"):
+        ResnavRunner(runner.env, train_cfg, None, save_every_s=-1.0)
+
+
 def test_locomotion_training_starts_the_episode_clocks_spread_out(tmp_path, monkeypatch):
     import resnav.rl.train as training
 

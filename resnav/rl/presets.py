@@ -207,7 +207,7 @@ def nav_ppo_cfg(memory: bool = True, latent_loss_coef: float = 1.0, steps: int =
     return {
         "num_steps_per_env": steps,
         "max_iterations": iterations,
-        "save_interval": 10,  # about 6 min at 512 envs x 48 steps on 2 cores
+        "save_interval": 5,  # 5-10 min at 512 envs x 48 steps on 2 cores; the runner also saves by time
         "obs_groups": {
             "actor": ["scan", "proprio", "map", "nav"],
             "critic": ["priv_proprio", "ext_force", "priv_map", "nav"],

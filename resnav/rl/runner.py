@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import re
 import tempfile
+import time
 from pathlib import Path
 
 import torch
@@ -17,7 +18,36 @@ PAIRED_LOCO_POLICY = "loco_policy.pt"  # in a nav checkpoint folder: the locomot
 
 class ResnavRunner(OnPolicyRunner):
     """Saves ``model_<it>.pt`` atomically (write to a temp file, then rename) with the env's
-    ``state_dict()`` (curriculum levels), so ``--resume`` continues where training stopped."""
+    ``state_dict()`` (curriculum levels), so ``--resume`` continues where training stopped.
+
+    Besides every ``save_interval``-th iteration, it also saves an iteration when waiting for the
+    next one would leave more than ``save_every_s`` seconds since the last save (judged by the
+    duration of the iteration just finished); ``None`` saves by the interval alone.
+    """
+
+    def __init__(
+        self, env, train_cfg: dict, log_dir: str | None = None, device: str = "cpu", save_every_s: float | None = 540.0
+    ) -> None:
+        super().__init__(env, train_cfg, log_dir, device)
+        if save_every_s is not None and save_every_s < 0:
+            raise ValueError(f"save_every_s must be >= 0 or None, got {save_every_s}")
+        self.save_every_s = save_every_s
+        self._last_save = time.monotonic()
+        log_iteration = self.logger.log
+
+        def log_then_save_if_due(*args, **kwargs) -> None:
+            log_iteration(*args, **kwargs)
+            it = kwargs["it"]
+            if self.logger.writer is not None and it % self.cfg["save_interval"] != 0 and self._save_due(kwargs):
+                self.save(os.path.join(self.logger.log_dir, f"model_{it}.pt"))
+
+        self.logger.log = log_then_save_if_due
+
+    def _save_due(self, log_kwargs: dict) -> bool:
+        if self.save_every_s is None:
+            return False
+        iteration_s = log_kwargs.get("collect_time", 0.0) + log_kwargs.get("learn_time", 0.0)
+        return time.monotonic() - self._last_save + iteration_s > self.save_every_s
 
     def save(self, path: str, infos: dict | None = None) -> None:
         infos = dict(infos or {})
@@ -33,6 +63,7 @@ class ResnavRunner(OnPolicyRunner):
         try:
             torch.save(saved, tmp)
             os.replace(tmp, target)
+            self._last_save = time.monotonic()
         finally:
             if os.path.exists(tmp):
                 os.remove(tmp)
