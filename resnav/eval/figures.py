@@ -61,8 +61,9 @@ def ablation_png(out: Path, table: SeedTable, settings: Sequence[str], envs: Seq
         ax.set_ylabel(METRIC_LABELS[metric])
         ax.set_ylim(0, 105 if metric == "success" else None)
         ax.grid(axis="y", alpha=0.3)
-    axes[0].legend(ncol=len(settings), fontsize=8, loc="lower left")
     axes[0].set_title("settings per test environment (mean ± std across seeds)", fontsize=10)
+    # Below the panels: inside one, the legend hid the bars of the first environment.
+    fig.legend(*axes[0].get_legend_handles_labels(), ncol=len(settings), fontsize=8, loc="outside lower center")
     axes[-1].set_xticks(x, envs)
     fig.savefig(out)
 
