@@ -28,9 +28,9 @@ class ResnavRunner(OnPolicyRunner):
     def __init__(
         self, env, train_cfg: dict, log_dir: str | None = None, device: str = "cpu", save_every_s: float | None = 540.0
     ) -> None:
-        super().__init__(env, train_cfg, log_dir, device)
         if save_every_s is not None and save_every_s < 0:
             raise ValueError(f"save_every_s must be >= 0 or None, got {save_every_s}")
+        super().__init__(env, train_cfg, log_dir, device)
         self.save_every_s = save_every_s
         self._last_save = time.monotonic()
         log_iteration = self.logger.log
