@@ -204,3 +204,15 @@ def test_a_run_resumed_on_more_terrain_types_deals_its_envs_over_all_columns():
     old.types[:] = old.types.flip(0)
     same.load_state_dict(old.state_dict())
     assert torch.equal(same.types, old.types), "on the same terrain the columns carry over"
+
+
+def test_a_restored_curriculum_respawns_every_robot_on_its_restored_tile():
+    cfg, _ = get_preset("loco", "tiny")
+    small_terrain = replace(cfg.terrain, num_rows=3, tile_size=4.0)
+    env = LocomotionEnv(replace(cfg, num_envs=6, terrain=small_terrain, max_init_level=0), verbose=False)
+    saved = env.state_dict()
+    saved["curriculum"]["levels"][:] = 2
+    env.load_state_dict(saved)
+    points = env.spawn_points[2, env.curriculum.types, :, :2]  # [n, P, 2]
+    offset = (points - env.state.base_pos_w[:, None, :2]).norm(dim=-1).min(dim=1).values
+    assert (offset < 1e-3).all(), f"robots not on their level-2 tiles: {offset}"

@@ -111,3 +111,18 @@ def test_nav_batch(env: NavigationEnv) -> None:
     assert batch.planner_map.shape == (4, 200, 200)
     assert batch.planner_map_resolution == pytest.approx(0.04)
     assert ((batch.planner_map >= 0) & (batch.planner_map <= 1)).all()
+
+
+def test_a_restored_curriculum_respawns_every_robot_on_its_restored_tile() -> None:
+    env = NavigationEnv(small_cfg(max_init_level=0), verbose=False)
+    assert (env.curriculum.levels == 0).all()
+    saved = env.state_dict()
+    saved["curriculum"]["levels"][:] = 1
+    env.load_state_dict(saved)
+    # right after a reset each base stands over one of its tile's spawn points
+    points = env.spawn_points[1, env.curriculum.types, :, :2]  # [n, P, 2]
+    offset = (points - env.state.base_pos_w[:, None, :2]).norm(dim=-1).min(dim=1).values
+    assert (offset < 1e-3).all(), f"robots not on their level-1 tiles: {offset}"
+    fresh = env._compute_observations()
+    for group in ("map", "nav", "priv_map"):  # the groups without observation noise
+        assert torch.equal(env.get_observations()[group], fresh[group]), f"{group} is from before the respawn"

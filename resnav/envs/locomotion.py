@@ -361,4 +361,7 @@ class LocomotionEnv(VecEnv):
         return {"curriculum": self.curriculum.state_dict()}
 
     def load_state_dict(self, state: dict) -> None:
+        """Restore the curriculum and respawn every robot on its restored tile (see
+        ``NavigationEnv.load_state_dict``)."""
         self.curriculum.load_state_dict(state["curriculum"])
+        self._reset_envs(torch.arange(self.num_envs, device=self.device))

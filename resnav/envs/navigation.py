@@ -474,4 +474,10 @@ class NavigationEnv(VecEnv):
         return {"curriculum": self.curriculum.state_dict()}
 
     def load_state_dict(self, state: dict) -> None:
+        """Restore the curriculum and respawn every robot on its restored tile: otherwise the first
+        episode after a resume runs on the levels the env was built with, and its outcome moves the
+        restored level."""
         self.curriculum.load_state_dict(state["curriculum"])
+        with torch.inference_mode():
+            self._reset_envs(torch.arange(self.num_envs, device=self.device))
+            self.obs_buf = self._compute_observations()
