@@ -29,8 +29,7 @@ def load_scalars(run_dir: Path) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         for tag in accumulator.Tags()["scalars"]:
             merged.setdefault(tag, {}).update({e.step: e.value for e in accumulator.Scalars(tag)})
     return {
-        tag: (np.array(sorted(points)), np.array([points[s] for s in sorted(points)]))
-        for tag, points in merged.items()
+        tag: (np.array(sorted(points)), np.array([points[s] for s in sorted(points)])) for tag, points in merged.items()
     }
 
 
