@@ -47,7 +47,8 @@ def matching_tags(available: list[str], requested: list[str]) -> list[str]:
 def window_starts(last_step: int, window: int, columns: int) -> list[int]:
     """First step of each window: 0, evenly spaced ones, and the one ending at ``last_step``."""
     final = max(last_step - window + 1, 0)
-    return sorted({int(round(s / window) * window) for s in np.linspace(0, final, columns)} | {final})
+    spaced = {int(round(s / window) * window) for s in np.linspace(0, final, columns)}
+    return sorted({s for s in spaced if s + window <= final} | {final})
 
 
 def summary_table(scalars: dict, tags: list[str], window: int, columns: int) -> str:
