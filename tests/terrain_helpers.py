@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import TYPE_CHECKING
 
 import numpy as np
+import torch
 
 from resnav.terrain.config import CourseConfig, CourseKind, Ramp, TerrainConfig, TraversabilityConfig
 from resnav.terrain.courses import TestCourse
@@ -13,6 +15,10 @@ from resnav.terrain.grid import HeightGrid
 from resnav.terrain.shapes import Shape
 from resnav.terrain.terrain import Terrain
 from resnav.terrain.traversability import TraversabilityLayers
+
+if TYPE_CHECKING:
+    from resnav.envs.locomotion import LocomotionEnv
+    from resnav.envs.navigation import NavigationEnv
 
 SMALL = TerrainConfig(num_rows=3, border=1.0, seed=3)
 
@@ -52,3 +58,9 @@ def flat_course(
         targets=np.array([[x, y, 0.0] for x, y in targets]),
         start_yaw=np.zeros(len(starts)),
     )
+
+
+def distance_to_level_spawns(env: LocomotionEnv | NavigationEnv, level: int) -> torch.Tensor:
+    """Each robot's planar distance [n] to the nearest spawn point of its column's tile at ``level``."""
+    points = env.spawn_points[level, env.curriculum.types, :, :2]  # [n, P, 2]
+    return (points - env.state.base_pos_w[:, None, :2]).norm(dim=-1).min(dim=1).values

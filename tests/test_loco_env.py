@@ -15,6 +15,7 @@ from resnav.envs.mdp.commands import VelocityCommand, VelocityCommandCfg
 from resnav.envs.mdp.curriculum import TerrainCurriculum
 from resnav.rl.presets import get_preset
 from resnav.terrain.config import Ramp
+from tests.terrain_helpers import distance_to_level_spawns
 
 
 @pytest.fixture(scope="module")
@@ -213,6 +214,5 @@ def test_a_restored_curriculum_respawns_every_robot_on_its_restored_tile():
     saved = env.state_dict()
     saved["curriculum"]["levels"][:] = 2
     env.load_state_dict(saved)
-    points = env.spawn_points[2, env.curriculum.types, :, :2]  # [n, P, 2]
-    offset = (points - env.state.base_pos_w[:, None, :2]).norm(dim=-1).min(dim=1).values
+    offset = distance_to_level_spawns(env, 2)
     assert (offset < 1e-3).all(), f"robots not on their level-2 tiles: {offset}"

@@ -12,6 +12,7 @@ from resnav.envs.managers import DoneTerm
 from resnav.envs.mdp.nav_commands import NavigationGoalCfg
 from resnav.envs.navigation import NavigationEnv, NavigationEnvCfg
 from resnav.terrain import TerrainConfig
+from tests.terrain_helpers import distance_to_level_spawns
 
 
 def loco_policy() -> str:
@@ -119,9 +120,7 @@ def test_a_restored_curriculum_respawns_every_robot_on_its_restored_tile() -> No
     saved = env.state_dict()
     saved["curriculum"]["levels"][:] = 1
     env.load_state_dict(saved)
-    # right after a reset each base stands over one of its tile's spawn points
-    points = env.spawn_points[1, env.curriculum.types, :, :2]  # [n, P, 2]
-    offset = (points - env.state.base_pos_w[:, None, :2]).norm(dim=-1).min(dim=1).values
+    offset = distance_to_level_spawns(env, 1)
     assert (offset < 1e-3).all(), f"robots not on their level-1 tiles: {offset}"
     fresh = env._compute_observations()
     for group in ("map", "nav", "priv_map"):  # the groups without observation noise
