@@ -1,7 +1,7 @@
 """Means of TensorBoard scalars over iteration windows, as a Markdown table for a ``TRAINING.md``.
 
     .venv/bin/python diagnostics/tensorboard_summary.py logs/nav_nopro_seed0 \
-        --tags Episode/success,Episode/fall,Episode/terrain_level,Loss/latent --window 10
+        --tags Episode/success,Termination/fall,terrain_level,Loss/latent --window 10
 
 Each requested tag may be a full tag or a substring of one (every tag containing it is listed).
 Columns are the first window, evenly spaced windows between, and the last window of the run.
@@ -70,7 +70,7 @@ def summary_table(scalars: dict, tags: list[str], window: int, columns: int) -> 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run_dir", type=Path)
-    parser.add_argument("--tags", default="Episode/success,Episode/fall,Episode/terrain_level")
+    parser.add_argument("--tags", default="Episode/success,Episode_Termination/fall,Curriculum/terrain_level")
     parser.add_argument("--window", type=int, default=10, help="iterations per mean")
     parser.add_argument("--columns", type=int, default=4, help="windows in the table")
     args = parser.parse_args()
