@@ -286,7 +286,7 @@ def build_parser() -> argparse.ArgumentParser:
     play_loco.add_argument("--level", type=int, default=5)
     play_loco.set_defaults(func=_play_loco)
 
-    demo = groups.add_parser("demo", help="Ours against the Planner at 0 % visibility: table, PNG and MP4")
+    demo = groups.add_parser("demo", help="Ours against the Planner at 0 %% visibility: table, PNG and MP4")
     demo.add_argument("--robots", type=int, default=10, help="robots per course (one per lane)")
     demo.add_argument("--episode-s", type=float, default=18.0, help="episode length [s]")
     demo.add_argument("--no-video", action="store_true", help="skip the MP4")
