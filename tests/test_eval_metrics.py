@@ -16,7 +16,7 @@ from resnav.eval.metrics import (
     stuck_in_pit,
     summarize,
 )
-from resnav.eval.stats import mean_std, welch_p
+from resnav.eval.stats import mean_std, success_interval, welch_p
 
 T, DT = 10, 0.1
 
@@ -147,3 +147,16 @@ def test_welch_p_is_one_sided_in_the_better_direction() -> None:
     assert welch_p([0.0, 0.0], [0.0, 0.0], "collisions") is None
     with pytest.raises(ValueError, match="unknown metric"):
         welch_p([1.0, 2.0], [1.0, 2.0], "falls")
+
+
+def test_success_interval_is_the_wilson_interval_and_narrows_with_robots() -> None:
+    low, high = success_interval(79, 100)
+    assert (low, high) == pytest.approx((0.7002, 0.8583), abs=5e-4)  # Wilson, z = 1.96
+    low_300, high_300 = success_interval(237, 300)
+    assert low < low_300 < 0.79 < high_300 < high
+    assert success_interval(0, 10)[0] == 0.0 and 0.0 < success_interval(0, 10)[1] < 0.35
+    assert success_interval(10, 10)[1] == pytest.approx(1.0)
+    with pytest.raises(ValueError, match="at least one robot"):
+        success_interval(0, 0)
+    with pytest.raises(ValueError, match=r"successes must lie in \[0, 5\]"):
+        success_interval(6, 5)

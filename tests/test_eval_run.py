@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 from dataclasses import replace
@@ -98,8 +99,11 @@ def test_eval_writes_every_file_and_refuses_old_results(
     ]
     assert len(outcome_rows) == 4, "expected the tiny rows of 'All settings' and of the outcomes table"
     for row in outcome_rows[-2:]:  # the outcomes table comes last; its five shares cover every robot
-        cells = [c.strip() for c in row.strip("|").split("|")[2:]]
-        *shares, unseen, misstep = (float(c) for c in cells[:-1])
+        robots, reached, *cells = [c.strip() for c in row.strip("|").split("|")[2:]]
+        assert robots == "3", row
+        share, low, high = (float(x) for x in re.fullmatch(r"(\d+) \[(\d+), (\d+)\]", reached).groups())
+        assert low <= share <= high and high > low, row  # the Wilson interval of 3 robots is wide
+        *shares, unseen, misstep = (float(c) for c in [share, *cells[:-1]])
         assert len(shares) == 5 and sum(shares) == pytest.approx(100.0, abs=1.5), row
         assert unseen <= shares[1] + shares[2] + 0.5, row  # a part of the falls and pit stalls
         # recovered after a misstep: a share of the misstepped robots, none of whom reached without one

@@ -25,7 +25,7 @@ from resnav.eval.course_env import EvalConfig, load_course
 from resnav.eval.figures import ablation_png, trajectories_png
 from resnav.eval.runner import RunResult
 from resnav.eval.settings import PLANNER, SETTINGS, TABLE_SETTINGS
-from resnav.eval.stats import METRICS, SeedTable, mean_std, ours_vs_oracle, per_seed
+from resnav.eval.stats import METRICS, SeedTable, mean_std, ours_vs_oracle, per_seed, success_interval
 
 RUN_COLUMNS = (
     "setting",
@@ -133,6 +133,13 @@ def outcome_shares(results: Sequence[RunResult]) -> dict[str, float]:
     return {k: 100.0 * float(v.mean()) for k, v in shares.items()}
 
 
+def pooled_success_interval(results: Sequence[RunResult]) -> tuple[float, float]:
+    """Wilson 95 % interval, in %, of the success rate of all robots of ``results`` pooled."""
+    reached = np.concatenate([r.metrics["success"] for r in results]).astype(bool)
+    low, high = success_interval(int(reached.sum()), reached.size)
+    return 100.0 * low, 100.0 * high
+
+
 def unseen_failure_share(results: Sequence[RunResult]) -> float:
     """% of the robots of ``results`` that fell or stalled in a pit at a feature they could not see."""
     sites = [site for r in results for site in r.failure_site]
@@ -159,21 +166,26 @@ def outcomes_markdown(results: Sequence[RunResult], envs: Sequence[str], setting
         " The last column is the share of robots that fell or stalled in a pit within 0.6 m of a feature of"
         " their lane they could not see (`eval/failure_sites.py`). A robot misstepped if a foot went more than"
         " `pit_foot_depth` below the pit-filled ground before it reached its target; the last two columns are"
-        " the share that did, and how many of those still reached the target.",
+        " the share that did, and how many of those still reached the target. The bracket after Reached is its"
+        " Wilson 95 % interval over the robots (the spread a single seed has; it says nothing about other"
+        " training seeds).",
         "",
-        "| Environment | Setting | Reached | Fell | Stalled, foot in a pit | Stalled elsewhere | Still moving"
-        " | Failed at an unseen feature | Misstepped | Reached after a misstep |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| Environment | Setting | Robots | Reached [95 %] | Fell | Stalled, foot in a pit | Stalled elsewhere"
+        " | Still moving | Failed at an unseen feature | Misstepped | Reached after a misstep |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for env in envs:
         for s in settings:
             runs = [r for r in results if r.key.env.name == env and r.key.setting == s]
             if runs:
-                o = outcome_shares(runs)
-                cells = " | ".join(f"{o[k]:.0f}" for k in ("reached", "fell", "in_pit", "stalled", "moving"))
+                o, (low, high) = outcome_shares(runs), pooled_success_interval(runs)
+                robots = sum(len(r.lanes) for r in runs)
+                reached = f"{o['reached']:.0f} [{low:.0f}, {high:.0f}]"
+                cells = " | ".join([reached, *(f"{o[k]:.0f}" for k in ("fell", "in_pit", "stalled", "moving"))])
                 misstep, recovered = misstep_shares(runs)
                 after = "–" if recovered is None else f"{recovered:.0f}"
-                lines.append(f"| {env} | {s} | {cells} | {unseen_failure_share(runs):.0f} | {misstep:.0f} | {after} |")
+                tail = f"{unseen_failure_share(runs):.0f} | {misstep:.0f} | {after}"
+                lines.append(f"| {env} | {s} | {robots} | {cells} | {tail} |")
     return "\n".join(lines) + "\n"
 
 

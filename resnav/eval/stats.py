@@ -2,7 +2,8 @@
 
 Table I reports mean ± std over the three training seeds (std: sample std, ddof = 1, the one the
 t-test uses; 0 for a single seed) and the p-value of Welch's t-test that Ours is better than
-Oracle: higher success, fewer base collisions, lower time cost.
+Oracle: higher success, fewer base collisions, lower time cost. ``success_interval`` gives the
+binomial (Wilson) 95 % interval of a success rate over robots, the only spread a single seed has.
 """
 
 from __future__ import annotations
@@ -62,3 +63,17 @@ def ours_vs_oracle(table: SeedTable, ours: str = "ours", oracle: str = "oracle")
         for env, row in table.items()
         if ours in row and oracle in row
     }
+
+
+def success_interval(successes: int, robots: int, confidence: float = 0.95) -> tuple[float, float]:
+    """Wilson score interval of a success rate, ``successes`` of ``robots``, as fractions.
+
+    It treats robots as independent draws; the lanes of one course differ in layout and visibility,
+    the policy and the course seed do not, so it is the spread over robots, not over training seeds.
+    """
+    if robots <= 0:
+        raise ValueError(f"success_interval needs at least one robot, got {robots}")
+    if not 0 <= successes <= robots:
+        raise ValueError(f"successes must lie in [0, {robots}], got {successes}")
+    ci = stats.binomtest(successes, robots).proportion_ci(confidence_level=confidence, method="wilson")
+    return float(ci.low), float(ci.high)
