@@ -160,7 +160,10 @@ def _ship_nav(args: argparse.Namespace) -> int:
 def _average(args: argparse.Namespace) -> int:
     from resnav.rl.averaging import average_run
 
-    target = average_run(args.run_dir, args.out, args.first, args.last, args.every)
+    try:
+        target = average_run(args.run_dir, args.out, args.first, args.last, args.every)
+    except (FileExistsError, FileNotFoundError, ValueError) as e:
+        raise SystemExit(f"resnav average: {e}") from None
     print(f"wrote {target}")
     return 0
 

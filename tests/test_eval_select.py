@@ -109,6 +109,12 @@ def test_average_refuses_a_short_window_a_used_folder_and_mismatched_checkpoints
         average_run(tiny_run, tiny_run, first=0)
     with pytest.raises(FileNotFoundError, match="does not exist"):
         average_run(tmp_path / "missing", tmp_path / "b", first=0)
+    used = tmp_path / "used"  # a folder with a config but no checkpoint: its config must survive
+    used.mkdir()
+    (used / "config.yaml").write_text("mine")
+    with pytest.raises(SystemExit, match=r"resnav average: .*used already holds config\.yaml"):
+        main(["average", "--run-dir", str(tiny_run), "--first", "0", "--out", str(used)])
+    assert (used / "config.yaml").read_text() == "mine" and sorted(used.iterdir()) == [used / "config.yaml"]
     small = {part: {"w": torch.zeros(2)} for part in AVERAGED_PARTS}
     large = {part: {"w": torch.zeros(3)} for part in AVERAGED_PARTS}
     with pytest.raises(ValueError, match="shape"):

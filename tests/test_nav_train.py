@@ -71,6 +71,8 @@ def test_train_nav_drives_the_given_locomotion_policy(loco_policy, tmp_path: Pat
         main(["train", "nav", "--preset", "tiny", "--run-dir", str(run_dir), "--loco-policy", str(policy)])
     with pytest.raises(SystemExit, match="only the navigation task"):
         main(["train", "loco", "--preset", "tiny", "--run-dir", str(run_dir), "--loco-policy", str(policy)])
+    with pytest.raises(SystemExit, match=r"resnav train nav: unknown nav preset 'bogus'; expected one of .*'ours'"):
+        main(["train", "nav", "--setting", "bogus", "--run-dir", str(run_dir)])
     assert not run_dir.exists()
 
     policy.parent.mkdir()

@@ -56,7 +56,8 @@ def find_checkpoint(setting: str, seed: int, root: Path | None = None) -> Path:
     if checkpoint is None:
         raise MissingCheckpointError(
             f"no checkpoint for setting {setting!r}, training seed {seed}: expected {folder}/model_<iteration>.pt "
-            f"(train it with `resnav train nav --preset {setting} --seed {seed} --run-dir {folder}`)"
+            f"(train it with `resnav train nav --setting {setting} --seed {seed}`, then `resnav ship nav"
+            f" --run-dir logs/nav_{setting}_seed{seed} --setting {setting} --seed {seed}`)"
         )
     return checkpoint
 

@@ -60,7 +60,7 @@ def average_checkpoints(checkpoints: list[dict]) -> dict:
 def average_run(run_dir: Path, out_dir: Path, first: int, last: int | None = None, every: int = 1) -> Path:
     """Average ``run_dir``'s ``model_<it>.pt`` with ``first <= it <= last`` (every ``every``-th saved
     one) into ``out_dir/model_<last it>.pt``, beside copies of the run's configs; refuses an
-    ``out_dir`` that already holds a checkpoint and a window with fewer than 2 checkpoints."""
+    ``out_dir`` that exists and is not empty and a window with fewer than 2 checkpoints."""
     run_dir, out_dir = Path(run_dir), Path(out_dir)
     if not run_dir.is_dir():
         raise FileNotFoundError(f"run dir {run_dir} does not exist")
@@ -70,8 +70,10 @@ def average_run(run_dir: Path, out_dir: Path, first: int, last: int | None = Non
     if len(window) < 2:
         found = [it for it, _ in checkpoints_in(run_dir)]
         raise ValueError(f"{run_dir} has {len(window)} checkpoint(s) in [{first}, {last}]; saved: {found}")
-    if existing := checkpoints_in(out_dir):
-        raise FileExistsError(f"{out_dir} already holds {existing[-1][1].name}; choose a fresh folder")
+    if out_dir.exists() and any(out_dir.iterdir()):
+        held = sorted(p.name for p in out_dir.iterdir())
+        shown = ", ".join(held[:3]) + (", ..." if len(held) > 3 else "")
+        raise FileExistsError(f"{out_dir} already holds {shown}; choose a fresh folder")
     averaged = average_checkpoints([torch.load(p, map_location="cpu", weights_only=False) for _, p in window])
     averaged["infos"] = {**(averaged.get("infos") or {}), "averaged_iterations": [it for it, _ in window]}
     out_dir.mkdir(parents=True, exist_ok=True)

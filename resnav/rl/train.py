@@ -39,7 +39,10 @@ def train(
     ``loco_policy`` (nav only) replaces the frozen locomotion policy the navigator commands; it is
     recorded in the run's config.
     """
-    env_cfg, train_cfg = get_preset(task, preset)
+    try:
+        env_cfg, train_cfg = get_preset(task, preset)
+    except ValueError as e:
+        raise SystemExit(f"resnav train {task}: {e}") from None
     if seed is not None:
         env_cfg.seed = seed
     if loco_policy is not None:
