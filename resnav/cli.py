@@ -220,7 +220,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     evaluate_parser.add_argument("--settings", default="ours,oracle,planner", help="comma-separated settings")
     evaluate_parser.add_argument("--seeds", default="0,1,2", help="training seeds (the Planner: evaluation seeds)")
-    evaluate_parser.add_argument("--robots", type=int, default=100, help="robots per run (one per course lane)")
+    evaluate_parser.add_argument(
+        "--robots",
+        type=int,
+        default=100,
+        help="robots per run; robot n runs lane n %% 100 with its own draw of the hidden features",
+    )
     evaluate_parser.add_argument(
         "--envs", dest="test_envs", default=None, help="test environments, e.g. Obstacles-50,Pits-0 (default: all six)"
     )
