@@ -25,6 +25,8 @@ import numpy as np
 import torch
 
 from resnav.eval.course_env import EvalConfig, load_course, parse_test_envs
+from resnav.eval.failure_sites import lane_feature_gaps
+from resnav.eval.metrics import NEVER, first_fall
 from resnav.eval.runner import RunKey, run_one
 
 LAST_S = 1.0  # the window before a fall
@@ -82,7 +84,8 @@ def profile(setting: str, env_name: str, robots: int, seed: int, checkpoint: Pat
     result = run_one(RunKey(setting, seed, spec), cfg, on_step=recorder, checkpoint=checkpoint)
     a = recorder.arrays()
     steps, n = a["rate"].shape
-    fell_at = np.where(result.traj.fell.any(0), result.traj.fell.argmax(0), steps)  # the step of the fall
+    falls = first_fall(result.traj)
+    fell_at = np.where(falls == NEVER, steps, falls)  # the step of the fall; ``steps`` for none
     t = np.arange(steps)[:, None]
     alive = t <= fell_at[None, :]
     fallen = fell_at < steps
@@ -93,8 +96,7 @@ def profile(setting: str, env_name: str, robots: int, seed: int, checkpoint: Pat
     distances = []
     for i in np.flatnonzero(fallen):
         x, y = result.traj.pos[fell_at[i] + 1, i]
-        features = [course.terrain.features[f - 1] for f in course.lane_feature_ids(int(result.lanes[i]))]
-        distances.append(min(float(f.shape.sdf(np.array(x), np.array(y))) for f in features))
+        distances.append(min(lane_feature_gaps(course, int(result.lanes[i]), x, y)[1]))
     rows = [
         ("all steps", n, window_means(a, alive)),
         (f"{2 * LAST_S:g}-{LAST_S:g} s before a fall", int(fallen.sum()), window_means(a, earlier)),

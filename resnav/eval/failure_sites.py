@@ -16,6 +16,12 @@ from resnav.terrain.courses import TestCourse
 SITES = ("seen", "unseen", "away")  # at a visible feature, at an invisible one, no feature within reach
 
 
+def lane_feature_gaps(course: TestCourse, lane: int, x: float, y: float) -> tuple[np.ndarray, list[float]]:
+    """Ids of the features of ``lane`` and the signed distance [m] from ``(x, y)`` to each one's outline."""
+    ids = course.lane_feature_ids(lane)
+    return ids, [float(course.terrain.features[fid - 1].shape.sdf(np.array(x), np.array(y))) for fid in ids]
+
+
 def failure_sites(
     course: TestCourse,
     traj: Trajectories,
@@ -32,8 +38,7 @@ def failure_sites(
             sites.append(None)
             continue
         x, y = traj.pos[falls[robot] + 1 if falls[robot] != NEVER else -1, robot]
-        ids = course.lane_feature_ids(int(lane))
-        gaps = [float(course.terrain.features[fid - 1].shape.sdf(np.array(x), np.array(y))) for fid in ids]
+        ids, gaps = lane_feature_gaps(course, int(lane), x, y)
         if not gaps or min(gaps) > radius:
             sites.append("away")
         else:
