@@ -60,23 +60,39 @@ def first_rows(batch: NavBatch, n: int) -> NavBatch:
     return NavBatch(**sliced)
 
 
-def env_differences(setting: str, spec: TestEnvSpec, n: int, steps: int) -> list[str]:
-    """Markdown rows: per step, the largest difference of robots 0..n-1 between batches of n and 2n."""
+def env_gaps(setting: str, spec: TestEnvSpec, n: int, steps: int) -> list[dict[str, float]]:
+    """Per navigation step, the largest difference of robots 0..n-1 between batches of n and 2n:
+    one entry per observation group, ``base_pos`` [m], and ``travelled`` (the farthest any of them
+    has got from its start, so that a caller can tell a robot that moved from one that did not)."""
     small, large = course_env(setting, spec, n, n), course_env(setting, spec, 2 * n, n)
     small.get_observations(), large.get_observations()
+    start = small.sim.state.base_pos_w.clone()
     gen = torch.Generator().manual_seed(0)
-    rows, groups = [], None
-    for t in range(steps):
+    gaps = []
+    for _ in range(steps):
         command = 0.6 * torch.randn(n, 3, generator=gen)
         obs_small, *_ = small.step(command)
         obs_large, *_ = large.step(torch.cat([command, command]))
-        groups = groups or list(obs_small.keys())
-        diffs = [(obs_small[g] - obs_large[g][:n]).abs().max().item() for g in groups]
-        pos = (small.sim.state.base_pos_w - large.sim.state.base_pos_w[:n]).abs().max().item()
-        if t < 3 or t % 10 == 9 or t == steps - 1:
-            rows.append(f"| {t} | " + " | ".join(f"{d:.1e}" for d in [*diffs, pos]) + " |")
-    header = "| nav step | " + " | ".join(groups) + " | base position [m] |"
-    return [header, "|" + "---|" * (len(groups) + 2), *rows]
+        groups = obs_small.keys()  # a TensorDict iterates over its batch, not its keys
+        gap = {g: (obs_small[g] - obs_large[g][:n]).abs().max().item() for g in groups}
+        pos = small.sim.state.base_pos_w
+        gap["base_pos"] = (pos - large.sim.state.base_pos_w[:n]).abs().max().item()
+        gap["travelled"] = (pos[:, :2] - start[:, :2]).norm(dim=-1).max().item()
+        gaps.append(gap)
+    return gaps
+
+
+def env_differences(setting: str, spec: TestEnvSpec, n: int, steps: int) -> list[str]:
+    """``env_gaps`` as Markdown rows: the first steps and every 10th."""
+    gaps = env_gaps(setting, spec, n, steps)
+    columns = [k for k in gaps[0] if k != "travelled"]
+    rows = [
+        f"| {t} | " + " | ".join(f"{gap[k]:.1e}" for k in columns) + " |"
+        for t, gap in enumerate(gaps)
+        if t < 3 or t % 10 == 9 or t == steps - 1
+    ]
+    header = "| nav step | " + " | ".join(columns).replace("base_pos", "base position [m]") + " |"
+    return [header, "|" + "---|" * (len(columns) + 1), *rows]
 
 
 def policy_differences(setting: str, spec: TestEnvSpec, n: int, steps: int) -> list[str]:
