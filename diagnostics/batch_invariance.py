@@ -53,11 +53,8 @@ def course_env(setting: str, spec: TestEnvSpec, robots: int, lanes: int) -> Cour
 
 def first_rows(batch: NavBatch, n: int) -> NavBatch:
     """The ``NavBatch`` of the first ``n`` envs."""
-    sliced = {}
-    for f in fields(batch):
-        value = getattr(batch, f.name)
-        sliced[f.name] = value[:n] if hasattr(value, "shape") and f.name != "planner_map_resolution" else value
-    return NavBatch(**sliced)
+    values = {f.name: getattr(batch, f.name) for f in fields(batch)}
+    return NavBatch(**{k: v[:n] if hasattr(v, "shape") else v for k, v in values.items()})  # tensors and TensorDicts
 
 
 def env_gaps(setting: str, spec: TestEnvSpec, n: int, steps: int) -> list[dict[str, float]]:
