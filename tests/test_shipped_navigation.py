@@ -1,0 +1,61 @@
+"""The shipped navigation checkpoints are what their folder says, and evaluation can drive them.
+
+Evaluation builds each setting's observations from its preset (``eval/settings.env_config``),
+not from the ``config.yaml`` shipped beside the checkpoint; these tests check that the two agree,
+so that a checkpoint trained with other observations (say, an Ours run shipped as NoPro) fails
+here instead of being evaluated on inputs it never saw.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+import torch
+import yaml
+
+from resnav.envs.navigation import NavigationEnv
+from resnav.eval.settings import CHECKPOINT_ROOT, load_navigator
+from resnav.rl.presets import PRESETS, get_preset
+from resnav.terrain.config import TerrainConfig
+from resnav.utils.config_io import to_plain
+
+SHIPPED = sorted(p for p in CHECKPOINT_ROOT.glob("*/seed_*") if p.parent.name in PRESETS["nav"])
+OBSERVATION_FIELDS = ("observations", "actor_groups", "critic_groups")
+MODEL_FIELDS = ("actor", "critic", "obs_groups")
+
+
+def test_the_paper_settings_that_were_trained_are_shipped() -> None:
+    assert {"ours", "oracle", "nopro", "noreg"} <= {p.parent.name for p in SHIPPED}
+
+
+@pytest.mark.parametrize("folder", SHIPPED, ids=lambda p: f"{p.parent.name}/{p.name}")
+def test_shipped_config_matches_its_preset(folder: Path) -> None:
+    setting = folder.parent.name
+    assert len(list(folder.glob("model_*.pt"))) == 1, f"{folder} must hold exactly one model_<it>.pt"
+    saved = yaml.safe_load((folder / "config.yaml").read_text())
+    assert (saved["task"], saved["preset"]) == ("nav", setting)
+    env_cfg, train_cfg = (to_plain(part) for part in get_preset("nav", setting))
+    for field in OBSERVATION_FIELDS:
+        assert saved["env"][field] == env_cfg[field], f"{folder}: env.{field} differs from the {setting} preset"
+    for field in MODEL_FIELDS:
+        assert saved["train"][field] == train_cfg[field], f"{folder}: train.{field} differs from the {setting} preset"
+
+
+@pytest.fixture(scope="module")
+def env() -> NavigationEnv:
+    cfg, _ = get_preset("nav", "ours")
+    return NavigationEnv(replace(cfg, num_envs=2, terrain=TerrainConfig(num_rows=2)), verbose=False)
+
+
+@pytest.mark.parametrize("folder", SHIPPED, ids=lambda p: f"{p.parent.name}/{p.name}")
+def test_shipped_checkpoint_loads_and_drives_the_env(folder: Path, env: NavigationEnv) -> None:
+    seed = int(folder.name.removeprefix("seed_"))
+    navigator, source = load_navigator(folder.parent.name, seed, env.get_observations())
+    assert Path(source).parent == folder
+    navigator.reset(torch.arange(env.num_envs))
+    for _ in range(3):
+        command = navigator.act(env.nav_batch())
+        assert command.shape == (env.num_envs, 3) and torch.isfinite(command).all()
+        env.step(command)
