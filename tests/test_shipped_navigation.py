@@ -27,7 +27,7 @@ MODEL_FIELDS = ("actor", "critic", "obs_groups")
 
 
 def test_the_paper_settings_that_were_trained_are_shipped() -> None:
-    assert {"ours", "oracle", "nopro", "noreg"} <= {p.parent.name for p in SHIPPED}
+    assert {"ours", "oracle", "nopro", "noext", "nomem", "noreg"} <= {p.parent.name for p in SHIPPED}
 
 
 @pytest.mark.parametrize("folder", SHIPPED, ids=lambda p: f"{p.parent.name}/{p.name}")
