@@ -9,9 +9,8 @@ prints the median of each robot's largest excursion to -y and to +y, the share t
 more than ``--bow`` metres to each side (first), the success of each group, and the median signed
 offset where the robot first gets 1.3 m ahead of its start, the x of the first feature, which
 lies across the straight line (a robot there with an offset of under about 0.5 m meets it). On a
-0 % course
-the policy sees no feature, so a route it takes there is a habit, not a reaction. Not a test and
-not part of Table I.
+0 % course the policy sees no feature, so a route it takes there is a habit, not a reaction. Not
+a test and not part of Table I.
 """
 
 from __future__ import annotations
@@ -22,6 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
+FIRST_FEATURE_AHEAD = 1.3  # [m] the first feature's x from the start, ``x_a`` in ``terrain/courses.py``
+
 
 def first_bow_side(lateral: np.ndarray, bow: float) -> np.ndarray:
     """Per robot: -1 if it first got ``bow`` to -y, +1 to +y, 0 never; ``lateral`` is [T, robots]."""
@@ -29,9 +30,6 @@ def first_bow_side(lateral: np.ndarray, bow: float) -> np.ndarray:
     first = np.where(beyond.any(0), beyond.argmax(0), 0)
     side = np.sign(lateral[first, np.arange(lateral.shape[1])])
     return np.where(beyond.any(0), side, 0).astype(int)
-
-
-FIRST_FEATURE_AHEAD = 1.3  # [m] the first feature's x from the start, ``x_a`` in ``terrain/courses.py``
 
 
 def offset_at(xy: np.ndarray, ahead: float) -> np.ndarray:

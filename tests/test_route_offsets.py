@@ -32,7 +32,7 @@ def test_first_bow_side_names_the_side_reached_first() -> None:
 
 def test_offset_at_reads_the_lateral_offset_where_the_robot_first_gets_that_far() -> None:
     xy = _paths()
-    at = offset_at(xy, 1.2)  # 1.2 m ahead is the sample at t = 0.2
+    at = offset_at(xy, 1.1)  # the first sample past 1.1 m is at t = 0.2 (1.2 m ahead)
     assert at[0] == pytest.approx(0.0)
     assert at[1] == pytest.approx(-1.5 * np.sin(np.pi * 0.2), abs=1e-5)
     assert at[2] == pytest.approx(np.sin(2 * np.pi * 0.2), abs=1e-5)
