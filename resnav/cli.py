@@ -85,6 +85,7 @@ def _eval_nav(args: argparse.Namespace) -> int:
         envs=args.test_envs,
         episode_s=args.episode_s,
         velocity_limit=args.velocity_limit,
+        lane_walls=args.lane_walls,
         out=args.out,
         checkpoints=args.checkpoints,
         allow_untrained=args.allow_untrained,
@@ -235,6 +236,13 @@ def build_parser() -> argparse.ArgumentParser:
         type=float,
         default=1.0,
         help="the speed limit v_bar every robot is given [m/s] (training samples 0.5-1.0)",
+    )
+    evaluate_parser.add_argument(
+        "--lane-walls",
+        type=float,
+        default=0.0,
+        help="walls this high [m] along every lane boundary, seen by every navigator (default 0: none), "
+        "closing the free strip beside the features",
     )
     evaluate_parser.add_argument("--out", type=Path, default=None, help="output folder (default: results/<timestamp>)")
     evaluate_parser.add_argument("--json", action="store_true", help="print one JSON object")

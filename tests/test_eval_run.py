@@ -155,3 +155,23 @@ def test_velocity_limit_reaches_every_robot_and_a_bad_one_is_refused(loco_policy
     assert command[:, :2].norm(dim=1).tolist() == pytest.approx([0.6] * 3, abs=1e-5)
     with pytest.raises(SystemExit, match="--velocity-limit must be > 0"):
         main(["eval", "--settings", "planner", "--seeds", "0", "--velocity-limit", "0"])
+
+
+def test_lane_walls_stop_a_robot_walking_off_its_lane_and_a_bad_height_is_refused(loco_policy: str) -> None:
+    """Lane 0 runs along y in [0, 3] m; commanded to -y, its robot walks off the lane onto the flat
+    border without walls, and stays on the lane with them."""
+    spec = parse_test_envs("Obstacles-100")[0]
+    lowest_y = {}
+    for walls in (0.0, 0.8):
+        cfg = replace(small_cfg(loco_policy, robots=1, seconds=4.0), lane_walls=walls)
+        course = load_course("obstacles", cfg.lanes, cfg.course_seed, cfg.lane_walls)
+        env = CourseEnv(course, course_env_cfg(env_config("ours"), spec, seed=0, cfg=cfg))
+        y = []
+        for _ in range(env.episode_steps):
+            env.step(torch.tensor([[0.0, -0.6, 0.0]]))
+            y.append(float(env.state.base_pos_w[0, 1]))
+        lowest_y[walls] = min(y)
+    assert lowest_y[0.0] < -0.2, lowest_y  # off the lane, past where the wall would be
+    assert lowest_y[0.8] > 0.15, lowest_y  # held by the wall at y = 0 (base half width about 0.27 m)
+    with pytest.raises(SystemExit, match="--lane-walls must be >= 0"):
+        main(["eval", "--settings", "planner", "--seeds", "0", "--lane-walls", "-1"])

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from scipy import ndimage
@@ -119,6 +121,36 @@ def test_course_lanes_have_their_own_start_target_and_blocking_features(course):
 def test_course_is_deterministic(course):
     again = build_course(course.config)
     np.testing.assert_array_equal(again.terrain.true.heights, course.terrain.true.heights)
+
+
+def test_lane_walls_close_the_lane_edges_and_keep_the_features(course):
+    cfg = course.config
+    walled = build_course(replace(cfg, lane_walls=0.8))
+    t, w = course.terrain, walled.terrain
+    assert [(f.name, f.level, f.shape.cx, f.shape.cy) for f in w.features] == [
+        (f.name, f.level, f.shape.cx, f.shape.cy) for f in t.features
+    ]
+    np.testing.assert_array_equal(w.feature_ids, t.feature_ids)
+    changed = w.true.heights != t.true.heights
+    np.testing.assert_array_equal(changed, w.base.heights != t.base.heights)  # seen at any visibility
+    res, origin = w.true.resolution, np.asarray(w.true.origin)
+    x_mid = origin[0] + np.arange(w.true.shape[0]) * res
+    y = origin[1] + np.arange(w.true.shape[1]) * res
+    rows = cfg.num_lanes // cfg.lanes_per_row
+    inside = (x_mid > 0.1) & (x_mid < rows * cfg.lane_length - 0.1)
+    for k in range(cfg.lanes_per_row + 1):  # every boundary, the outer two included
+        column = int(np.argmin(np.abs(y - k * cfg.lane_width)))
+        assert w.true.heights[inside, column] == pytest.approx(0.8), f"no wall at y = {k * cfg.lane_width} m"
+    mid_lane = np.abs((y / cfg.lane_width) % 1.0 - 0.5) < 0.4
+    assert not changed[:, mid_lane].any()  # nothing but the walls moved
+    assert (walled.layers.true[changed] < cfg.traversability.untraversable_below).all()  # untraversable
+    clear = clearance(walled.layers.true, res, cfg.traversability.untraversable_below)
+    for lane in range(cfg.num_lanes):
+        ends = (walled.starts[lane], walled.targets[lane])
+        a, g = (tuple(np.round((p[:2] - origin) / res).astype(int)) for p in ends)
+        assert connected(clear, cfg.points.reach_radius, a, g), f"lane {lane} is closed off by its walls"
+    with pytest.raises(ValueError, match="lane_walls"):
+        CourseConfig(lane_walls=-0.1)
 
 
 def test_bad_configs_name_the_value():

@@ -67,6 +67,7 @@ class EvalConfig:
     episode_s: float = 18.0
     velocity_limit: float = 1.0  # [m/s] the speed limit every robot is given (the top of training's range)
     course_seed: int = 0  # the course layout; the eval seed draws visibility and noise
+    lane_walls: float = 0.0  # [m] walls along the lane boundaries (``CourseConfig.lane_walls``; 0: none)
     num_lanes: int = 100  # lanes of the full course
     loco_policy: str | None = None  # None: the shipped checkpoints/locomotion/policy.pt
     nthread: int | None = None  # MuJoCo rollout threads (None: one per core)
@@ -77,10 +78,11 @@ class EvalConfig:
 
 
 @cache
-def load_course(kind: CourseKind, lanes: int, seed: int = 0) -> TestCourse:
+def load_course(kind: CourseKind, lanes: int, seed: int = 0, lane_walls: float = 0.0) -> TestCourse:
     """The ``kind`` course with its first ``lanes`` lanes (a lane depends only on its index and the seed,
-    so a smaller course is the start of the full one). Cached: a full course takes about a minute."""
-    return build_course(CourseConfig(kind=kind, num_lanes=lanes, seed=seed))
+    so a smaller course is the start of the full one), walled by ``lane_walls`` metres if > 0. Cached:
+    a full course takes about a minute."""
+    return build_course(CourseConfig(kind=kind, num_lanes=lanes, seed=seed, lane_walls=lane_walls))
 
 
 def course_env_cfg(base: NavigationEnvCfg, spec: TestEnvSpec, seed: int, cfg: EvalConfig) -> NavigationEnvCfg:

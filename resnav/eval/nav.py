@@ -75,6 +75,7 @@ def main(
     envs: str | None = None,
     episode_s: float = 18.0,
     velocity_limit: float = 1.0,
+    lane_walls: float = 0.0,
     out: Path | None = None,
     checkpoints: Path | None = None,
     allow_untrained: bool = False,
@@ -86,7 +87,15 @@ def main(
             raise ValueError(f"--robots must be >= 1 and --episode-s > 0, got {robots} and {episode_s}")
         if velocity_limit <= 0:
             raise ValueError(f"--velocity-limit must be > 0 m/s, got {velocity_limit}")
-        cfg = EvalConfig(num_robots=robots, episode_s=episode_s, velocity_limit=velocity_limit, loco_policy=loco_policy)
+        if lane_walls < 0:
+            raise ValueError(f"--lane-walls must be >= 0 m (0: no walls), got {lane_walls}")
+        cfg = EvalConfig(
+            num_robots=robots,
+            episode_s=episode_s,
+            velocity_limit=velocity_limit,
+            lane_walls=lane_walls,
+            loco_policy=loco_policy,
+        )
         out_dir, results = run_evaluation(
             names, seed_list, cfg, envs, out, checkpoints=checkpoints, allow_untrained=allow_untrained
         )

@@ -252,7 +252,10 @@ def write_report(
     written.append(path)
     written += write_csv(out_dir, results)
     path = out_dir / "table1.md"
-    path.write_text(table1_markdown(table, envs, settings) + "\n" + outcomes_markdown(results, envs, settings))
+    heading, _, body = table1_markdown(table, envs, settings).partition("\n")
+    if cfg.lane_walls > 0:
+        heading += f"\n\nCourse variant: {cfg.lane_walls:g} m walls along every lane boundary (`--lane-walls`)."
+    path.write_text(heading + "\n" + body + "\n" + outcomes_markdown(results, envs, settings))
     written.append(path)
     path = out_dir / "trajectories.npz"
     np.savez_compressed(path, **{r.key.label.replace("/", "__"): r.traj.pos.astype(np.float32) for r in results})
@@ -266,9 +269,11 @@ def write_report(
     first_seed = min(r.key.seed for r in results)
     for env in envs:
         runs = [r for r in results if r.key.env.name == env and r.key.seed == first_seed]
-        course = load_course(runs[0].key.env.kind, cfg.lanes, cfg.course_seed)
+        course = load_course(runs[0].key.env.kind, cfg.lanes, cfg.course_seed, cfg.lane_walls)
         path = out_dir / f"trajectories_{env}.png"
         title = f"{env}, seed {first_seed}: {len(runs[0].lanes)} robots per setting, {cfg.episode_s:g} s episode"
+        if cfg.lane_walls > 0:
+            title += f", {cfg.lane_walls:g} m lane walls"
         trajectories_png(path, course, runs, title)
         written.append(path)
     return written

@@ -105,7 +105,7 @@ def run_one(
 ) -> RunResult:
     """One setting on one test environment with one seed (``checkpoint``: this one, not the latest)."""
     start = time.perf_counter()
-    course = load_course(key.env.kind, cfg.lanes, cfg.course_seed)
+    course = load_course(key.env.kind, cfg.lanes, cfg.course_seed, cfg.lane_walls)
     with torch.random.fork_rng():
         torch.manual_seed(key.seed)
         folder = checkpoint.parent if checkpoint is not None else run_dir(key.setting, key.seed, checkpoints)

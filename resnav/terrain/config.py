@@ -182,6 +182,12 @@ class CourseConfig:
     border: float = 3.0
     feature_gap: float = 0.7
     seed: int = 0
+    # A wall this high [m] along every lane boundary, in the true and the perceived map (0: none).
+    # The features keep 0.3 m off the boundaries, so without walls a robot can pass them all on a
+    # free strip along the lane edge; the walls close it. They are drawn after the features, so a
+    # seed lays out the same features with and without them.
+    lane_walls: float = 0.0
+    lane_wall_width: float = 0.12
     obstacles: ObstacleConfig = field(default_factory=ObstacleConfig)
     pits: PitConfig = field(default_factory=PitConfig)
     points: PointsConfig = field(default_factory=PointsConfig)
@@ -190,6 +196,11 @@ class CourseConfig:
     def __post_init__(self) -> None:
         if self.kind not in ("obstacles", "pits"):
             raise ValueError(f"CourseConfig.kind must be 'obstacles' or 'pits', got {self.kind!r}")
+        if self.lane_walls < 0 or not 0 < self.lane_wall_width < 0.6:
+            raise ValueError(
+                f"CourseConfig: lane_walls must be >= 0 m and lane_wall_width in (0, 0.6) m, got "
+                f"{self.lane_walls} and {self.lane_wall_width}"
+            )
         if self.start_x + self.goal_distance > self.lane_length - 0.5:
             raise ValueError(
                 f"CourseConfig: the target at x = {self.start_x + self.goal_distance} m lies past the "

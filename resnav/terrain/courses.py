@@ -4,7 +4,7 @@ Lane ``l`` sits in row ``l // lanes_per_row`` (along x) and slot ``l % lanes_per
 on flat ground. Its robot starts on the lane centre line facing +x; the target lies
 ``goal_distance`` ahead. The first feature stands across the straight line between them; the
 others are staggered to either side. A lane is redrawn until its target is reachable from its
-start inside the lane.
+start inside the lane. With ``lane_walls`` a wall runs along every lane boundary (``lane_walls``).
 """
 
 from __future__ import annotations
@@ -76,6 +76,19 @@ def _lane_features(
     return true, ids, feats
 
 
+def lane_walls(shape: tuple[int, int], cfg: CourseConfig, rows: int) -> np.ndarray:
+    """Mask of the cells within ``lane_wall_width / 2`` of a lane boundary (y = k * lane_width), along
+    the rows of lanes."""
+    res, b = cfg.resolution, round(cfg.border / cfg.resolution)
+    y = (np.arange(shape[1]) - b) * res  # cell centres (HeightGrid), lane 0 starting at y = 0
+    boundary = np.round(y / cfg.lane_width) * cfg.lane_width
+    near = (np.abs(y - boundary) < cfg.lane_wall_width / 2) & (boundary >= 0)
+    near &= boundary <= cfg.lanes_per_row * cfg.lane_width
+    along = np.zeros(shape[0], dtype=bool)
+    along[b : b + rows * round(cfg.lane_length / res)] = True
+    return along[:, None] & near[None, :]
+
+
 def build_course(cfg: CourseConfig | None = None, max_tries: int = 200) -> TestCourse:
     """Build the course of ``cfg`` (deterministic in ``cfg.seed``)."""
     cfg = cfg or CourseConfig()
@@ -115,6 +128,9 @@ def build_course(cfg: CourseConfig | None = None, max_tries: int = 200) -> TestC
         features.extend(lane_feats)
         starts[lane] = (x_start, y_mid, 0.0)
         targets[lane] = (x_start + cfg.goal_distance, y_mid, 0.0)
+    if cfg.lane_walls > 0:
+        walls = lane_walls(shape, cfg, rows)
+        base.heights[walls] = true[walls] = cfg.lane_walls
     terrain = Terrain(HeightGrid(true, res, origin), base, ids, tuple(features))
     layers = TraversabilityLayers.build(terrain, tcfg)
     return TestCourse(cfg, terrain, layers, starts, targets, np.zeros(cfg.num_lanes, np.float32))
