@@ -23,13 +23,13 @@ def connected_lanes(kind: str, seed: int, band: float, radius: float) -> tuple[i
     """(lanes connected within ``band`` of their centre line at reach ``radius``, lanes)."""
     course = load_course(kind, 100, seed)  # type: ignore[arg-type]
     t, cfg = course.terrain, course.config
-    res, origin = t.true.resolution, np.asarray(t.true.origin)
+    res = t.true.resolution
     clear = clearance(course.layers.true, res, cfg.traversability.untraversable_below)
-    y = origin[1] + np.arange(t.true.shape[1]) * res
+    y = t.true.origin[1] + np.arange(t.true.shape[1]) * res
     count = 0
     for lane in range(cfg.num_lanes):
         start, target = (
-            tuple(np.round((p[:2] - origin) / res).astype(int)) for p in (course.starts[lane], course.targets[lane])
+            tuple(map(int, t.true.nearest_cell(*p[:2]))) for p in (course.starts[lane], course.targets[lane])
         )
         kept = clear.copy()
         kept[:, np.abs(y - course.starts[lane, 1]) > band] = 0.0

@@ -146,8 +146,7 @@ def test_lane_walls_close_the_lane_edges_and_keep_the_features(course):
     assert (walled.layers.true[changed] < cfg.traversability.untraversable_below).all()  # untraversable
     clear = clearance(walled.layers.true, res, cfg.traversability.untraversable_below)
     for lane in range(cfg.num_lanes):
-        ends = (walled.starts[lane], walled.targets[lane])
-        a, g = (tuple(np.round((p[:2] - origin) / res).astype(int)) for p in ends)
+        a, g = (tuple(map(int, w.true.nearest_cell(*p[:2]))) for p in (walled.starts[lane], walled.targets[lane]))
         assert connected(clear, cfg.points.reach_radius, a, g), f"lane {lane} is closed off by its walls"
     with pytest.raises(ValueError, match="lane_walls"):
         CourseConfig(lane_walls=-0.1)

@@ -4,7 +4,7 @@ Lane ``l`` sits in row ``l // lanes_per_row`` (along x) and slot ``l % lanes_per
 on flat ground. Its robot starts on the lane centre line facing +x; the target lies
 ``goal_distance`` ahead. The first feature stands across the straight line between them; the
 others are staggered to either side. A lane is redrawn until its target is reachable from its
-start inside the lane. With ``lane_walls`` a wall runs along every lane boundary (``lane_walls``).
+start inside the lane. With ``lane_walls`` > 0 a wall of that height runs along every lane boundary.
 """
 
 from __future__ import annotations
