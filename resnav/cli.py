@@ -169,26 +169,32 @@ def _average(args: argparse.Namespace) -> int:
     return 0
 
 
+def _command(group: argparse._SubParsersAction, name: str, help: str, **kwargs) -> argparse.ArgumentParser:
+    """A subcommand whose own ``--help`` opens with the line its group lists for it."""
+    kwargs.setdefault("description", help)
+    return group.add_parser(name, help=help, **kwargs)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="resnav", description="Resilient legged local navigation.")
     groups = parser.add_subparsers(dest="group", required=True)
 
-    bench = groups.add_parser("bench", help="throughput and latency benchmarks").add_subparsers(
+    bench = _command(groups, "bench", help="throughput and latency benchmarks").add_subparsers(
         dest="command", required=True
     )
-    sim = bench.add_parser("sim", help="batched physics throughput: raw MuJoCo rollout vs the backend")
-    sim.add_argument("--envs", type=int, default=256)
+    sim = _command(bench, "sim", help="batched physics throughput: raw MuJoCo rollout vs the backend")
+    sim.add_argument("--envs", type=int, default=256, help="robots stepped in one batch")
     sim.add_argument("--threads", type=int, default=None, help="default: one per CPU core")
     sim.add_argument("--steps", type=int, default=50, help="policy steps (4 physics substeps each) to time")
     sim.add_argument("--json", action="store_true", help="print one JSON object")
     sim.set_defaults(func=_bench_sim)
-    latency = bench.add_parser("latency", help="batch-1 navigation policy latency on 1 CPU thread (torch, ONNX)")
+    latency = _command(bench, "latency", help="batch-1 navigation policy latency on 1 CPU thread (torch, ONNX)")
     latency.add_argument("--setting", default="ours", help="nav preset whose architecture is timed")
     latency.add_argument("--calls", type=int, default=1000, help="timed calls after warm-up")
     latency.add_argument("--json", action="store_true", help="print one JSON object")
     latency.set_defaults(func=_bench_latency)
 
-    export = groups.add_parser("export", help="export a navigation policy to ONNX (checked in onnxruntime)")
+    export = _command(groups, "export", help="export a navigation policy to ONNX (checked in onnxruntime)")
     export.add_argument("--setting", default="ours", help="nav preset: ours, oracle, nopro, noext, nomem, noreg")
     export.add_argument("--out", type=Path, required=True, help="output .onnx (never overwritten)")
     export.add_argument(
@@ -201,19 +207,20 @@ def build_parser() -> argparse.ArgumentParser:
     export.add_argument("--steps", type=int, default=200, help="navigation steps of the torch/ONNX check rollout")
     export.set_defaults(func=_export)
 
-    train = groups.add_parser("train", help="train a policy with PPO (rsl-rl-lib)")
-    train.add_argument("task", choices=["loco", "nav"])
+    train = _command(groups, "train", help="train a policy with PPO (rsl-rl-lib)")
+    train.add_argument("task", choices=["loco", "nav"], help="loco: the locomotion policy; nav: a navigation setting")
     train.add_argument("--preset", "--setting", dest="preset", default="rough", help="preset (nav: the setting)")
     train.add_argument("--resume", action="store_true", help="continue from the run's latest checkpoint")
     train.add_argument("--run-dir", type=Path, default=None, help="default: logs/<task>_<preset>[_seed<K>]")
     train.add_argument("--iterations", type=int, default=None, help="total iterations (default: the preset's)")
-    train.add_argument("--seed", type=int, default=None)
+    train.add_argument("--seed", type=int, default=None, help="training seed (default: the preset's)")
     train.add_argument(
         "--loco-policy", type=Path, default=None, help="nav: frozen locomotion TorchScript (default: shipped)"
     )
     train.set_defaults(func=_train)
 
-    evaluate_parser = groups.add_parser(
+    evaluate_parser = _command(
+        groups,
         "eval",
         help="evaluate policies: without a subcommand, the navigation evaluation (Table I)",
         description="Navigation evaluation: every setting x seed x test environment into results/<timestamp>/. "
@@ -249,10 +256,10 @@ def build_parser() -> argparse.ArgumentParser:
     _add_nav_eval_options(evaluate_parser)
     evaluate_parser.set_defaults(func=_eval_nav)
     evaluate = evaluate_parser.add_subparsers(dest="command", required=False)
-    eval_loco = evaluate.add_parser("loco", help="velocity tracking of the locomotion policy")
+    eval_loco = _command(evaluate, "loco", help="velocity tracking of the locomotion policy")
     eval_loco.add_argument("--checkpoint", type=Path, default=None, help="TorchScript policy (default: shipped)")
-    eval_loco.add_argument("--envs", type=int, default=256)
-    eval_loco.add_argument("--seed", type=int, default=0)
+    eval_loco.add_argument("--envs", type=int, default=256, help="robots")
+    eval_loco.add_argument("--seed", type=int, default=0, help="seed of the commands and the terrain")
     eval_loco.add_argument("--level", type=int, default=None, help="terrain row 0-9 (default 5; rim starts 6)")
     eval_loco.add_argument(
         "--rim-starts", action="store_true", help="recovery from the rim of an unseen pit instead of tracking"
@@ -276,8 +283,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     eval_loco.add_argument("--json", action="store_true", help="print one JSON object")
     eval_loco.set_defaults(func=_eval_loco)
-    select = evaluate.add_parser(
-        "select", help="evaluate a run's checkpoints on held-out validation courses and pick the best"
+    select = _command(
+        evaluate, "select", help="evaluate a run's checkpoints on held-out validation courses and pick the best"
     )
     select.add_argument("--run-dir", type=Path, required=True, help="training run with model_<it>.pt files")
     select.add_argument("--setting", default="ours", help="the run's nav setting")
@@ -293,16 +300,16 @@ def build_parser() -> argparse.ArgumentParser:
     select.add_argument("--loco-policy", default=None, help="TorchScript locomotion policy (default: the run's)")
     select.set_defaults(func=_eval_select)
 
-    play = groups.add_parser("play", help="render a policy to video").add_subparsers(dest="command", required=True)
-    play_loco = play.add_parser("loco", help="the locomotion policy walking on rough terrain")
+    play = _command(groups, "play", help="render a policy to video").add_subparsers(dest="command", required=True)
+    play_loco = _command(play, "loco", help="the locomotion policy walking on rough terrain")
     play_loco.add_argument("--video", type=Path, required=True, help="output .mp4")
-    play_loco.add_argument("--checkpoint", type=Path, default=None)
-    play_loco.add_argument("--seconds", type=float, default=12.0)
-    play_loco.add_argument("--seed", type=int, default=0)
-    play_loco.add_argument("--level", type=int, default=5)
+    play_loco.add_argument("--checkpoint", type=Path, default=None, help="TorchScript policy (default: shipped)")
+    play_loco.add_argument("--seconds", type=float, default=12.0, help="length of the video [s]")
+    play_loco.add_argument("--seed", type=int, default=0, help="seed of the commands and the terrain")
+    play_loco.add_argument("--level", type=int, default=5, help="terrain row 0-9")
     play_loco.set_defaults(func=_play_loco)
 
-    demo = groups.add_parser("demo", help="Ours against the Planner at 0 %% visibility: table, PNG and MP4")
+    demo = _command(groups, "demo", help="Ours against the Planner at 0 %% visibility: table, PNG and MP4")
     demo.add_argument("--robots", type=int, default=10, help="robots per course (one per lane)")
     demo.add_argument("--episode-s", type=float, default=18.0, help="episode length [s]")
     demo.add_argument("--no-video", action="store_true", help="skip the MP4")
@@ -310,23 +317,23 @@ def build_parser() -> argparse.ArgumentParser:
     _add_nav_eval_options(demo)
     demo.set_defaults(func=_demo)
 
-    ship = groups.add_parser("ship", help="export a training run as a shipped checkpoint").add_subparsers(
+    ship = _command(groups, "ship", help="export a training run as a shipped checkpoint").add_subparsers(
         dest="command", required=True
     )
-    ship_loco = ship.add_parser("loco", help="write checkpoints/locomotion/ from a locomotion run")
-    ship_loco.add_argument("--run-dir", type=Path, default=Path("logs/loco_rough"))
+    ship_loco = _command(ship, "loco", help="write checkpoints/locomotion/ from a locomotion run")
+    ship_loco.add_argument("--run-dir", type=Path, default=Path("logs/loco_rough"), help="locomotion training run")
     ship_loco.add_argument("--checkpoint", type=Path, default=None, help="default: the run's latest")
-    ship_loco.add_argument("--out", type=Path, default=Path("checkpoints/locomotion"))
+    ship_loco.add_argument("--out", type=Path, default=Path("checkpoints/locomotion"), help="output folder")
     ship_loco.set_defaults(func=_ship_loco)
-    ship_nav = ship.add_parser("nav", help="copy a navigation run into checkpoints/navigation/<setting>/seed_<k>/")
+    ship_nav = _command(ship, "nav", help="copy a navigation run into checkpoints/navigation/<setting>/seed_<k>/")
     ship_nav.add_argument("--run-dir", type=Path, required=True, help="e.g. logs/nav_ours_seed0")
-    ship_nav.add_argument("--setting", required=True)
-    ship_nav.add_argument("--seed", type=int, required=True)
+    ship_nav.add_argument("--setting", required=True, help="the run's nav setting")
+    ship_nav.add_argument("--seed", type=int, required=True, help="the run's training seed")
     ship_nav.add_argument("--checkpoint", type=Path, default=None, help="default: the run's latest")
     ship_nav.add_argument("--out", type=Path, default=None, help="default: checkpoints/navigation/<setting>/seed_<k>")
     ship_nav.set_defaults(func=_ship_nav)
 
-    average = groups.add_parser("average", help="average a navigation run's checkpoints into one (a model soup)")
+    average = _command(groups, "average", help="average a navigation run's checkpoints into one (a model soup)")
     average.add_argument("--run-dir", type=Path, required=True, help="e.g. logs/nav_ours_seed0")
     average.add_argument("--first", type=int, required=True, help="first iteration of the window")
     average.add_argument("--last", type=int, default=None, help="last iteration of the window (default: the latest)")
@@ -334,14 +341,14 @@ def build_parser() -> argparse.ArgumentParser:
     average.add_argument("--out", type=Path, required=True, help="a fresh folder; select and ship take it as a run")
     average.set_defaults(func=_average)
 
-    terrain = groups.add_parser("terrain", help="terrain pictures").add_subparsers(dest="command", required=True)
-    preview = terrain.add_parser("preview", help="PNG of the training terrain and the test courses")
-    preview.add_argument("--out", required=True)
-    preview.add_argument("--seed", type=int, default=0)
+    terrain = _command(groups, "terrain", help="terrain pictures").add_subparsers(dest="command", required=True)
+    preview = _command(terrain, "preview", help="PNG of the training terrain and the test courses")
+    preview.add_argument("--out", required=True, help="output .png")
+    preview.add_argument("--seed", type=int, default=0, help="terrain seed")
     preview.set_defaults(func=_terrain_preview)
-    sample = terrain.add_parser("sample", help="PNG of the true and perceived maps and the scan for one pose")
-    sample.add_argument("--out", required=True)
-    sample.add_argument("--seed", type=int, default=0)
+    sample = _command(terrain, "sample", help="PNG of the true and perceived maps and the scan for one pose")
+    sample.add_argument("--out", required=True, help="output .png")
+    sample.add_argument("--seed", type=int, default=0, help="terrain and pose seed")
     sample.set_defaults(func=_terrain_sample)
     return parser
 

@@ -19,12 +19,18 @@ def _all_parsers(parser: argparse.ArgumentParser) -> list[argparse.ArgumentParse
     return found
 
 
-def test_every_parser_renders_its_help() -> None:
+def test_every_command_describes_itself_and_each_of_its_options() -> None:
     parsers = _all_parsers(build_parser())
     assert len(parsers) >= 15, "the walk should reach every group and command"
     for parser in parsers:
-        text = parser.format_help()
-        assert parser.prog in text
+        assert parser.description, f"{parser.prog}: no description in its --help"
+        text = " ".join(parser.format_help().split())
+        for action in parser._actions:
+            if isinstance(action, (argparse._HelpAction, argparse._SubParsersAction)):
+                continue
+            name = action.option_strings[0] if action.option_strings else action.dest
+            assert action.help, f"{parser.prog} {name}: no help text"
+            assert " ".join(action.help.replace("%%", "%").split()) in text, f"{parser.prog} {name}"
 
 
 def test_top_level_help_lists_the_groups(capsys: pytest.CaptureFixture[str]) -> None:

@@ -126,7 +126,9 @@ def test_demo_untrained_writes_table_png_and_video(loco_policy: str, tmp_path: P
     args = ["demo", "--allow-untrained", "--robots", "2", "--episode-s", "1", "--loco-policy", loco_policy]
     args += ["--checkpoints", str(tmp_path / "none"), "--out", str(out)]
     env = {**os.environ, "MUJOCO_GL": "egl"}
-    done = subprocess.run([sys.executable, "-m", "resnav.cli", *args], env=env, capture_output=True, text=True)
+    done = subprocess.run(
+        [sys.executable, "-m", "resnav.cli", *args], env=env, capture_output=True, text=True, timeout=600
+    )
     assert done.returncode == 0, done.stderr[-2000:]
     assert "Obstacles-0" in done.stdout and "Pits-0" in done.stdout and "untrained" in done.stdout
     for name in ("demo.mp4", "trajectories_Obstacles-0.png", "trajectories_Pits-0.png", "table1.md"):

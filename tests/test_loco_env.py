@@ -6,6 +6,7 @@ import math
 from dataclasses import replace
 from types import SimpleNamespace
 
+import numpy as np
 import pytest
 import torch
 
@@ -14,6 +15,7 @@ from resnav.envs.mdp import rewards as rew
 from resnav.envs.mdp.commands import VelocityCommand, VelocityCommandCfg
 from resnav.envs.mdp.curriculum import TerrainCurriculum
 from resnav.rl.presets import get_preset
+from resnav.terrain import generate_terrain
 from resnav.terrain.config import Ramp
 from tests.terrain_helpers import distance_to_level_spawns
 
@@ -39,13 +41,29 @@ def test_observations_rewards_and_dones_have_rsl_rl_shapes(env):
 
 def test_actor_scan_is_perceived_and_critic_scan_is_true(env):
     # With every feature invisible, the actor's scan equals the base terrain, the critic's the true one.
-    env.visibility.visible[:] = False
-    env.visibility.visible[:, 0] = True
-    actor = env.actor_obs.compute(env)[:, -208:]
-    critic = env.critic_obs.compute(env)[:, -208:]
+    # Env 0's feet are moved onto the first feature, so that the two must differ there.
+    saved, state = env.visibility.visible.clone(), env.state
+    feature = env.training_terrain.terrain.features[0].shape
+    feet = state.foot_pos_w.clone()
+    feet[0, :, :2] += torch.tensor([feature.cx, feature.cy]) - feet[0, :, :2].mean(dim=0)
+    try:
+        env.state = replace(state, foot_pos_w=feet)
+        env.visibility.visible[:] = False
+        env.visibility.visible[:, 0] = True
+        env.actor_obs.add_noise = False
+        actor = env.actor_obs.compute(env)[:, -208:]
+        critic = env.critic_obs.compute(env)[:, -208:]
+        hidden = env.visibility.visible.clone()
+    finally:
+        env.visibility.visible[:] = saved
+        env.actor_obs.add_noise = True
+        env.state = state
     assert actor.shape == critic.shape == (6, 208)
-    true = env.scan(env.state.foot_pos_w, env.base_yaw, None)
-    assert torch.allclose(critic, 5.0 * true.clamp(-1, 1))
+    yaw = env.base_yaw
+    assert torch.allclose(critic, 5.0 * env.scan(feet, yaw, None).clamp(-1, 1))
+    assert torch.allclose(actor, 5.0 * env.scan(feet, yaw, hidden).clamp(-1, 1))
+    assert (actor[0] - critic[0]).abs().max() > 0.5  # the critic scans the feature, the actor does not
+    assert torch.equal(actor[1:], critic[1:])  # elsewhere no feature is near
 
 
 def test_fallen_robot_terminates_and_is_reset(env):
@@ -114,13 +132,26 @@ def test_curriculum_promotes_walkers_and_demotes_idlers():
         torch.arange(3), distance=torch.tensor([5.0, 1.0, 6.0]), commanded_distance=torch.tensor([8.0, 8.0, 8.0])
     )
     assert cur.levels[0] == 3 and cur.levels[1] == 1
-    assert 0 <= cur.levels[2] < 5  # past the top level: a random level
+    assert 0 <= cur.levels[2] < 5
+    # Past the top level: a random level, not the top one for all.
+    top = TerrainCurriculum(
+        200, num_levels=5, num_types=2, tile_size=8.0, max_init_level=0, generator=gen, device="cpu"
+    )
+    top.levels[:] = 4
+    top.update(torch.arange(200), distance=torch.full((200,), 6.0), commanded_distance=torch.full((200,), 8.0))
+    assert set(top.levels.tolist()) == {0, 1, 2, 3, 4}
 
 
 def test_pits_and_obstacles_only_appear_at_higher_levels():
     cfg, _ = get_preset("loco", "rough")
     assert cfg.terrain.obstacles.count == Ramp(0, 4) and cfg.terrain.pits.count == Ramp(0, 4)
     assert 0 < cfg.visibility < 1  # some features are invisible to the policy
+    terrain = generate_terrain(cfg.terrain).terrain
+    cols = len(cfg.terrain.types) * cfg.terrain.repeats
+    per_tile = np.bincount([f.group for f in terrain.features], minlength=cfg.terrain.num_rows * cols)
+    per_row = per_tile.reshape(cfg.terrain.num_rows, cols).sum(axis=1)
+    assert per_row[0] == 0 and per_row[-1] == 4 * cols  # none on the easiest row, 4 a tile on the hardest
+    assert (np.diff(per_row) >= 0).all()
 
 
 def test_train_writes_checkpoints_refuses_to_overwrite_and_resumes(tmp_path):

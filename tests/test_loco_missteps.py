@@ -59,7 +59,7 @@ def test_walks_into_an_unseen_wall_and_stays_up() -> None:
     assert pos[:, :, 0].max() < 0.0, "walked through the wall"
     assert (pos[-1, :, 0] > -1.0).all(), "never reached the wall"
     assert touched.all(), "no body contact with the wall"
-    assert fallen.sum() <= 1, f"fell at the wall: {fallen.tolist()}"
+    assert not fallen.any(), f"fell at the wall: {fallen.tolist()}"
     assert (deepest < 0.05).all(), f"a foot went below the flat ground: {deepest}"
 
 

@@ -12,11 +12,12 @@ from resnav.envs.locomotion import LocomotionEnv
 from resnav.eval.loco import eval_env_cfg
 
 POLICY = SHIPPED_POLICY_DIR / "policy.pt"
-pytestmark = pytest.mark.skipif(not POLICY.exists(), reason="no shipped locomotion policy")
 
 
 @pytest.fixture(scope="module")
 def policy():
+    if not POLICY.exists():
+        pytest.fail(f"no shipped locomotion policy at {POLICY}")
     return torch.jit.load(str(POLICY)).eval()
 
 
@@ -57,12 +58,13 @@ def test_walks_where_it_is_told(policy, command):
     velocities, failed = _run(policy, command, seconds=4.0)
     assert not failed.any()
     achieved = velocities[-100:].mean(dim=(0, 1))  # the last 2 s
-    assert torch.allclose(achieved, torch.tensor(command), atol=0.25), f"commanded {command}, achieved {achieved}"
+    assert torch.allclose(achieved, torch.tensor(command), atol=0.2), f"commanded {command}, achieved {achieved}"
 
 
 def test_issue_criteria_one_metre_in_three_seconds_and_turning_at_one_rad_per_s(policy):
     """The acceptance numbers: > 1 m forward in 3 s at vx = 1 m/s, and a turn at wz = 1 rad/s."""
-    dt = 0.02
+    cfg = eval_env_cfg()
+    dt = cfg.physics.timestep * cfg.decimation
     velocities, failed = _run(policy, (1.0, 0.0, 0.0), seconds=3.0)
     assert not failed.any()
     forward = velocities[:, :, 0].sum(dim=0) * dt  # base-frame distance walked
@@ -70,4 +72,4 @@ def test_issue_criteria_one_metre_in_three_seconds_and_turning_at_one_rad_per_s(
     velocities, failed = _run(policy, (0.0, 0.0, 1.0), seconds=3.0)
     assert not failed.any()
     turned = velocities[:, :, 2].sum(dim=0) * dt
-    assert (turned > 1.5).all(), f"turned {turned.tolist()} rad in 3 s"
+    assert (turned > 2.4).all(), f"turned {turned.tolist()} rad in 3 s, not 80 % of 3 rad"

@@ -165,8 +165,9 @@ def test_the_back_out_eval_counts_the_robots_left_in_a_pit():
     assert walker["misstep_rate"] >= 0.5, walker
     stepped = walker["misstep_rate"]
     out_of_pit = walker["out_of_pit_after_misstep_rate"] * stepped
-    # every robot that stepped in ends fallen, off the terrain, stuck or out of the pit
-    assert walker["fall_rate"] + walker["stuck_rate"] + out_of_pit <= stepped + walker["left_terrain_rate"] + 1e-6
+    # every robot that stepped in ends fallen, off the terrain, stuck or out of the pit, and only one of them
+    accounted = walker["fall_rate"] + walker["stuck_rate"] + out_of_pit
+    assert stepped - walker["left_terrain_rate"] - 1e-6 <= accounted <= stepped + 1e-6, walker
     with pytest.raises(ValueError, match=r"back_out_s must be in \[0, duration_s = 3.0\), got 3.0"):
         walk_in_env_cfg(duration_s=3.0, back_out_s=3.0)
 
@@ -296,6 +297,7 @@ def test_the_climb_out_eval_starts_over_the_hole_and_counts_a_statue_as_stuck(tm
     statue = evaluate_walk_ins(path, cfg, duration_s=1.0, progress=False)
     assert statue["misstep_rate"] >= 0.5, statue  # the front feet of most drop in (not those on a pit wall's top)
     assert statue["out_of_pit_after_misstep_rate"] <= 0.25, statue
+    assert statue["stuck_rate"] >= 0.4, statue  # upright, a foot still in the hole, at the end
 
 
 def test_eval_loco_takes_one_pit_scenario_at_a_time():

@@ -55,12 +55,27 @@ def test_observation_groups_shapes_and_finite(env: NavigationEnv) -> None:
         env.step(torch.tensor([0.5, 0.0, 0.2]).expand(env.num_envs, 3))
 
 
-def test_rates_and_histories(env: NavigationEnv) -> None:
+def test_rates_and_histories(env: NavigationEnv, monkeypatch: pytest.MonkeyPatch) -> None:
     assert env.step_dt == pytest.approx(0.1)
     assert env.acc_history.shape == (env.num_envs, 5, 3)
     assert env.torque_history.shape == (env.num_envs, 8, 12)
-    # the torque history ends with the last locomotion step's substeps, in order
-    assert torch.equal(env.torque_history[:, -4:], env.state.joint_torque)
+    seen = []  # each locomotion step's substeps: (imu acceleration, joint torques)
+    record = env._record_locomotion_step
+
+    def spy() -> None:
+        seen.append((env.state.imu_acc.clone(), env.state.joint_torque.clone()))
+        record()
+
+    monkeypatch.setattr(env, "_record_locomotion_step", spy)
+    _, _, dones, _ = env.step(torch.tensor([0.5, 0.0, 0.2]).expand(env.num_envs, 3))
+    assert len(seen) == 5  # 10 Hz over 50 Hz
+    assert all(acc.shape[1] == torque.shape[1] == 4 for acc, torque in seen)  # 50 Hz over 200 Hz
+    kept = ~dones  # a reset clears its env's histories
+    assert (seen[-1][1][kept] != 0).any()
+    # base acceleration: the last substep of each of the 5 locomotion steps, oldest first
+    assert torch.equal(env.acc_history[kept], torch.stack([acc[kept, -1] for acc, _ in seen], dim=1))
+    # joint torques: the last 8 physics steps, oldest first
+    assert torch.equal(env.torque_history[kept], torch.cat([seen[-2][1], seen[-1][1]], dim=1)[kept])
 
 
 def test_command_clipped_to_velocity_limit_and_deadband(env: NavigationEnv) -> None:
@@ -107,7 +122,7 @@ def test_terminations_are_config_terms(env: NavigationEnv) -> None:
 def test_nav_batch(env: NavigationEnv) -> None:
     batch = env.nav_batch()
     assert batch.planner_map is None and batch.policy_obs is env.get_observations()
-    assert batch.base_pos_w.shape == (4, 3) and batch.time_left.shape == (4,)
+    assert torch.equal(batch.base_pos_w, env.state.base_pos_w) and torch.equal(batch.time_left, env.time_left)
     batch = env.nav_batch(planner_map=True)
     assert batch.planner_map.shape == (4, 200, 200)
     assert batch.planner_map_resolution == pytest.approx(0.04)

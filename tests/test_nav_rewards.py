@@ -41,18 +41,38 @@ def test_task_terms_zero_before_the_window_and_maximal_at_the_target(name: str) 
     value = cfg.func(env, **cfg.params)
     assert value[:2].tolist() == [0.0, 0.0], f"{name} pays outside the last {window} s"
     assert torch.allclose(value[2:], torch.full((2,), 1.0 / window)), f"{name} is not maximal at the target"
-    # inside the window, farther from the target (or misaligned / moving) pays less
-    worse = fake_env([0.0], [0.3], yaw_error=0.5, speed=0.3)
-    assert float(cfg.func(worse, **cfg.params)[0]) < 1.0 / window
+
+
+# The error each task term tracks; the others must not change what it pays.
+TRACKED = {"position_tight": "distance", "position_soft": "distance", "heading": "yaw_error", "stand_still": "speed"}
+
+
+@pytest.mark.parametrize("name", TASK_TERMS)
+def test_task_terms_pay_less_for_their_own_error_only(name: str) -> None:
+    cfg = navigation_rewards()[name]
+    best = 1.0 / cfg.params["window_s"]
+    errors = {"distance": 0.3, "yaw_error": 0.5, "speed": 0.3}
+    for error, value in errors.items():
+        env = fake_env(
+            [0.0], [value if error == "distance" else 0.0], **({} if error == "distance" else {error: value})
+        )
+        paid = float(cfg.func(env, **cfg.params)[0])
+        if error == TRACKED[name]:
+            assert paid < 0.99 * best, f"{name} ignores its {error}"
+        else:
+            assert paid == pytest.approx(best), f"{name} reacts to {error}"
+    if "max_distance" in cfg.params:  # near the target only
+        far = fake_env([0.0], [cfg.params["max_distance"] + 0.1])
+        assert float(cfg.func(far, **cfg.params)[0]) == 0.0, f"{name} pays away from the target"
 
 
 def test_window_sum_equals_weight() -> None:
-    """Summed over an episode at zero error, a task term pays its weight (window / dt steps)."""
+    """Summed over an episode at zero error, a task term integrates to 1 (so that it pays its weight)."""
     cfg = navigation_rewards()["position_tight"]
     dt, steps = 0.1, 180
     time_left = [(steps - k) * dt for k in range(1, steps + 1)]
     value = cfg.func(fake_env(time_left, [0.0] * steps), **cfg.params)
-    assert math.isclose(float(value.sum()) * dt * cfg.weight, cfg.weight, rel_tol=1e-5)
+    assert math.isclose(float(value.sum()) * dt, 1.0, rel_tol=1e-5)
 
 
 def test_event_and_rate_terms() -> None:

@@ -80,8 +80,9 @@ def test_pooled_and_fine_maps_agree_up_to_one_cell_of_dilation():
     vis = torch.rand(32, t.num_features + 1, generator=gen) < 0.5
     vis[:, 0] = True
     a, b = pooled(pos, yaw, vis), fine(pos, yaw, vis)
-    assert ((a <= b + 1e-6).float().mean()) > 0.9  # pooled is the more cautious
-    assert ((a == 0) <= (b == 0) | (a <= b)).all()
+    assert (b == 0).any()  # the draw holds blocked cells
+    assert ((a <= b + 1e-6).float().mean()) > 0.99  # pooled is the more cautious
+    assert ((b == 0) <= (a == 0)).all()  # what the fine map blocks, the pooled one blocks too
     assert (a - b).abs().mean() < 0.05
 
 

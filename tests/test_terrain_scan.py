@@ -38,9 +38,10 @@ def test_scan_over_a_flat_floor_is_constant_and_relative_to_the_foot():
     terrain = Terrain(grid, grid, np.zeros(grid.shape, np.int32), ())
     scan = FootHeightScan(height_layers(terrain))
     n = 64
-    xy = torch.rand(n, 2) * 6 - 3
-    foot_z = torch.rand(n, 4) * 0.2 + 0.3
-    out = scan(_feet(xy, foot_z), torch.rand(n) * 2 * math.pi)
+    gen = torch.Generator().manual_seed(0)
+    xy = torch.rand(n, 2, generator=gen) * 6 - 3
+    foot_z = torch.rand(n, 4, generator=gen) * 0.2 + 0.3
+    out = scan(_feet(xy, foot_z), torch.rand(n, generator=gen) * 2 * math.pi)
     assert out.shape == (n, 208)
     want = (0.3 - foot_z).repeat_interleave(52, dim=1)
     np.testing.assert_allclose(out, want, atol=1e-6)
