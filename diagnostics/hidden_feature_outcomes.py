@@ -3,10 +3,11 @@
     .venv/bin/python diagnostics/hidden_feature_outcomes.py results/<timestamp> [--env Pits-50]
 
 A course lane holds its features in a fixed order (``terrain/courses.py``): #0 across the straight
-line from start to target, #1 staggered to +y, #2 to -y. At 50 % visibility exactly one of the
-three is hidden, so the robots split into three groups by the hidden one. Prints, per setting and
-group, the robots' reached, misstepped and fell shares, and the mean radius and depth of the hidden
-features (from the course the folder was run on). Not a test and not part of Table I.
+line from start to target, #1 staggered to +y, #2 to -y. At 50 % visibility half the robots have
+one of the three hidden and half two, so the robots split into six groups by the hidden ones
+(``draw_visibility``, exact mode; results folders older than that rule hid exactly one). Prints, per
+setting and group, the robots' reached, misstepped and fell shares, and the mean radius and depth
+of the hidden features (from the course the folder was run on). Not a test and not part of Table I.
 """
 
 from __future__ import annotations

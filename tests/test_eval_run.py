@@ -47,9 +47,11 @@ def test_course_env_starts_targets_and_exact_lane_visibility(loco_policy: str) -
         assert env.episode_steps == 20 and env.time_left[0] == pytest.approx(2.0)
         np.testing.assert_allclose(env.target_pos_w.numpy(), course.targets[: cfg.lanes])
         np.testing.assert_allclose(env.state.base_pos_w[:, :2].numpy(), course.starts[: cfg.lanes, :2], atol=1e-3)
-        for robot in range(cfg.lanes):  # exactly floor(v n + 1/2) of the n = 3 features of its lane
-            ids = course.lane_feature_ids(robot)
-            assert int(env.visibility.visible[robot, ids].sum()) == math.floor(spec.visibility * len(ids) + 0.5)
+        seen = [int(env.visibility.visible[robot, course.lane_feature_ids(robot)].sum()) for robot in range(cfg.lanes)]
+        n = 3  # features a lane; at 50 %, 1 or 2 seen, half the robots each
+        assert sorted(seen) == sorted(
+            [math.floor(spec.visibility * n + (k + 0.5) / cfg.lanes) for k in range(cfg.lanes)]
+        )
     # one episode per robot: no reset after the start, even at the end of the episode
     for _ in range(env.episode_steps):
         env.step(torch.zeros(env.num_envs, 3))
@@ -87,9 +89,9 @@ def test_eval_writes_every_file_and_refuses_old_results(
         assert (out / name).stat().st_size > 0, name
     saved = json.loads((out / "results.json").read_text())
     assert saved["envs"] == printed["envs"] and len(saved["runs"]) == 4
-    for run in saved["runs"]:  # each robot's own lane: 2 of 3 features seen at 50 %, none at 0 %
-        seen = [sum(lane) for lane in run["robots"]["lane_features_visible"]]
-        assert seen == ([2, 2, 2] if run["env"] == "Obstacles-50" else [0, 0, 0]), run["env"]
+    for run in saved["runs"]:  # each robot's own lane: 1 or 2 of 3 features seen at 50 %, none at 0 %
+        seen = sorted(sum(lane) for lane in run["robots"]["lane_features_visible"])
+        assert seen == ([1, 2, 2] if run["env"] == "Obstacles-50" else [0, 0, 0]), run["env"]
         assert run["loco_policy"] == loco_policy
     assert len((out / "robots.csv").read_text().splitlines()) == 1 + 4 * 3
     table1 = (out / "table1.md").read_text()

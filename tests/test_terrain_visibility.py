@@ -37,11 +37,13 @@ def test_partial_visibility_removes_exactly_the_invisible_features(terrain):
 
 
 @pytest.mark.parametrize("ratio", [0.0, 0.3, 0.5, 1.0])
-def test_exact_mode_makes_exactly_round_v_n_visible(terrain, ratio):
+def test_exact_mode_shows_floor_or_ceil_of_v_n_and_v_over_the_envs(terrain, ratio):
     n = terrain.num_features
     vis = draw_visibility(64, n, ratio, exact=True)
     assert vis[:, 0].all()  # the 'no feature' id is always visible
-    assert (vis[:, 1:].sum(dim=1) == int(np.floor(ratio * n + 0.5))).all()
+    seen = vis[:, 1:].sum(dim=1)
+    assert set(seen.tolist()) <= {int(np.floor(ratio * n)), int(np.ceil(ratio * n))}
+    assert abs(seen.float().mean() / n - ratio) <= 1 / 64
     assert ratio in (0.0, 1.0) or len({tuple(v.tolist()) for v in vis}) > 1  # random, not fixed
 
 
@@ -49,9 +51,11 @@ def test_exact_mode_per_group_counts_within_each_group():
     groups = np.array([-1, 0, 0, 0, 1, 1, 2, 2, 2, 2])  # slot 0 is 'no feature'
     vis = draw_visibility(200, 9, 0.5, exact=True, groups=groups)[:, 1:]
     per_group = [vis[:, groups[1:] == g].sum(dim=1) for g in range(3)]
-    assert (per_group[0] == 2).all() and (per_group[1] == 1).all() and (per_group[2] == 2).all()
+    assert (per_group[1] == 1).all() and (per_group[2] == 2).all()  # 1 of 2 and 2 of 4 for every env
+    # 1 or 2 of 3, half the envs each: 50 % of the group over the envs
+    assert (per_group[0] == 1).sum() == (per_group[0] == 2).sum() == 100
     # each feature of a group gets its turn
-    assert (vis.float().mean(dim=0)[:3] > 0.5).all()
+    assert ((vis.float().mean(dim=0) - 0.5).abs() < 0.1).all()
 
 
 def test_per_env_ratio_and_sampled_mode_match_the_ratio_on_average():

@@ -3,8 +3,9 @@
 ``CourseEnv`` is ``NavigationEnv`` with its episode hooks pointed at a ``TestCourse``: robot ``n``
 runs lane ``n % L``, starting at the lane's start facing along it, with the lane's target (heading
 along the lane) as its goal; one speed limit and one episode length for all; nominal physics (one
-model variant, the nominal base box); exactly ``floor(v * n + 1/2)`` of the ``n`` features of each
-robot's lane visible (``FeatureVisibility`` in exact, per-lane mode: 3, 2 and 0 of 3 at 100, 50, 0 %).
+model variant, the nominal base box); ``floor(v * n)`` or one more of the ``n`` features of each
+robot's lane visible, ``v`` of them over the robots (``FeatureVisibility`` in exact, per-lane mode:
+3 of 3 at 100 %, 1 or 2 of 3 at 50 % (half the robots each), none at 0 %).
 
 There is one episode per robot: after the first reset ``_reset_envs`` does nothing, so a robot that
 falls stays down (the metrics stop at its fall) and the state at the end of the episode stays there

@@ -31,9 +31,12 @@ def draw_visibility(
 ) -> torch.Tensor:
     """Draw [num_envs, num_features + 1] visibility at ``ratio`` (a float or one per env).
 
-    Sampled: each feature is visible with probability ``ratio``. Exact: exactly
-    ``floor(ratio * n + 0.5)`` of the ``n`` features are visible, counted within each group
-    when ``groups`` ([F + 1] or [F] ints, e.g. the course lane of each feature) is given.
+    Sampled: each feature is visible with probability ``ratio``. Exact: env ``i`` sees
+    ``floor(ratio * n + d_i)`` of the ``n`` features, counted within each group when ``groups``
+    ([F + 1] or [F] ints, e.g. the course lane of each feature) is given. The offsets ``d_i`` are
+    ``(k + 1/2) / num_envs`` for k = 0 .. num_envs - 1 in a random order, so every env sees
+    ``floor(ratio * n)`` or one more and the share over the envs is ``ratio`` to within
+    ``1 / num_envs``: at 50 % with 3 features a lane, half the envs see 1 and half see 2.
     """
     r = torch.as_tensor(ratio, dtype=torch.float32, device=device).reshape(-1)
     if r.numel() not in (1, num_envs):
@@ -56,7 +59,9 @@ def draw_visibility(
         order = torch.argsort(g[None, :] * 2.0 + keys.double(), dim=1)  # by group, random inside a group
         g_sorted = g[order]
         rank = torch.arange(num_features, device=device)[None, :] - start[g_sorted]
-        quota = torch.floor(r * counts[g_sorted] + 0.5)
+        rank_of_env = torch.randperm(num_envs, generator=generator, device=device)
+        offset = ((rank_of_env.double() + 0.5) / num_envs)[:, None]
+        quota = torch.floor(r.double() * counts[g_sorted] + offset)
         feat = torch.zeros_like(keys, dtype=torch.bool).scatter_(1, order, rank < quota)
     return torch.cat([ones, feat], dim=1)
 
