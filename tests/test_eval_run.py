@@ -58,6 +58,31 @@ def test_course_env_starts_targets_and_exact_lane_visibility(loco_policy: str) -
     assert (env.episode_length_buf == env.episode_steps).all()
 
 
+def test_blind_robots_walking_into_the_first_obstacle_pay_the_base_collision_penalty(loco_policy: str) -> None:
+    """On Obstacles-0 the first obstacle stands across the straight line: driven straight at it, the
+    base touches it and ``base_collision`` fires. Counting every physics step finds at least the
+    collisions that the 20 ms samples of training find (the same rollout: contacts do not act back)."""
+    cfg = small_cfg(loco_policy, seconds=4.0)
+    course = load_course("obstacles", cfg.lanes)
+    spec = parse_test_envs("Obstacles-0")[0]
+    counts = {}
+    for every_substep in (False, True):
+        env_cfg = replace(
+            course_env_cfg(env_config("ours"), spec, seed=0, cfg=cfg), contact_every_substep=every_substep
+        )
+        env = CourseEnv(course, env_cfg)
+        term = env.cfg.rewards["base_collision"]
+        paid = []
+        for _ in range(env.episode_steps):
+            env.step(torch.tensor([[0.8, 0.0, 0.0]]).expand(env.num_envs, 3))
+            paid.append(term.func(env, **term.params) * env.step_dt)
+        counts[every_substep] = torch.stack(paid)
+    sampled, every = counts[False], counts[True]
+    assert (sampled[:5] == 0).all(), "a collision before reaching the obstacle"
+    assert (every.sum(dim=0) > 0).sum() >= 3, f"base collisions per robot: {every.sum(dim=0).tolist()}"
+    assert (every >= sampled).all()
+
+
 def test_same_seed_same_numbers(loco_policy: str) -> None:
     cfg = small_cfg(loco_policy, robots=2)
     env = parse_test_envs("Obstacles-50")[0]

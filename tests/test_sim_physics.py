@@ -13,7 +13,7 @@ from resnav.robot import CONTACT_BODIES, DEFAULT_JOINT_POS, TOTAL_MASS
 from resnav.sim import MujocoCpuBackend, PhysicsConfig, build_world
 from resnav.terrain.grid import HeightGrid
 from resnav.utils.rotations import tilt_angle
-from tests.conftest import place_standing
+from tests.conftest import STAND_BASE_HEIGHT, place_standing
 
 GRAVITY = 9.81
 BASE, THIGHS, SHANKS, FEET = 0, slice(1, 5), slice(5, 9), slice(9, 13)
@@ -59,6 +59,26 @@ def test_state_tensors_have_documented_shapes(flat_model, stand_targets):
         state = sim.step(stand_targets.repeat(3, 1), substeps=4)
     np.testing.assert_allclose(state.imu_acc[:, -1], [[0, 0, GRAVITY]] * 3, atol=0.3)
     np.testing.assert_allclose(state.projected_gravity_b, [[0, 0, -1]] * 3, atol=0.02)
+
+
+def test_contact_peak_is_the_largest_force_over_the_substeps(flat_model, stand_targets):
+    """One 4-substep step reports the peak that four 1-substep steps see one by one (a robot
+    dropped from 10 cm, so the feet hit the ground between the 20 ms samples)."""
+    whole, single = MujocoCpuBackend(flat_model, num_envs=1), MujocoCpuBackend(flat_model, num_envs=1)
+    dropped = torch.tensor([[0.0, 0.0, STAND_BASE_HEIGHT + 0.1]], dtype=torch.float64)
+    for sim in (whole, single):
+        upright = torch.tensor([[1.0, 0.0, 0.0, 0.0]], dtype=torch.float64)
+        sim.reset(torch.arange(1), dropped, upright, torch.tensor(DEFAULT_JOINT_POS)[None])
+    peaks, last = [], []
+    for _ in range(10):
+        state = whole.step(stand_targets[None], substeps=4)
+        peaks.append(state.contact_peak[0])
+        last.append(state.contact_force_w[0].norm(dim=-1))
+        substeps = [single.step(stand_targets[None], substeps=1).contact_force_w[0].norm(dim=-1) for _ in range(4)]
+        torch.testing.assert_close(state.contact_peak[0], torch.stack(substeps).amax(dim=0))
+    peaks, last = torch.stack(peaks), torch.stack(last)
+    assert (peaks >= last - 1e-4 * last).all()  # equal but for the rounding of the norm
+    assert (peaks[:, FEET] > last[:, FEET] + 1.0).any()
 
 
 def _contact_after_touch(prop: dict, stand_targets) -> torch.Tensor:

@@ -174,7 +174,7 @@ class NavigationEnvCfg:
     rewards: dict[str, RewTerm] = field(default_factory=navigation_rewards)
     terminations: dict[str, DoneTerm] = field(default_factory=navigation_terminations)
     visibility: float = 0.5  # share of features the robot perceives (per episode draw)
-    visibility_exact: bool = False  # exactly round(visibility * n) features visible (else each with p = visibility)
+    visibility_exact: bool = False  # floor(visibility * n) or one more visible, visibility over the envs (else p)
     visibility_per_group: bool = False  # count the exact share within each feature group (a course lane)
     success_radius: float = 0.5  # "reached the target": planar distance at the episode's end [m]
     curriculum: bool = True
@@ -183,6 +183,9 @@ class NavigationEnvCfg:
     frictions: tuple[float, ...] = (0.5, 0.75, 1.0, 1.25)
     added_base_masses: tuple[float, ...] = (-5.0, 0.0, 5.0)
     randomize_base_collision: bool = True  # a random base-box footprint per physics variant (paper IV-D)
+    # Contacts (collision rewards and metrics) from every physics step; False: from the last physics
+    # step of each locomotion step (every 20 ms), as every shipped policy was trained.
+    contact_every_substep: bool = False
     pit_starts: PitStartCfg = field(default_factory=PitStartCfg)  # recovery starts on unseen pit rims (off: share 0)
     nthread: int | None = None  # MuJoCo rollout threads (default: one per core)
     # torch intra-op threads: the batched MuJoCo rollout owns the cores, and torch's own pool
@@ -419,7 +422,8 @@ class NavigationEnv(VecEnv):
         self.acc_history = torch.cat([self.acc_history[:, 1:], s.imu_acc[:, -1:]], dim=1)
         self.torque_history = torch.cat([self.torque_history, s.joint_torque], dim=1)[:, -TORQUE_FRAMES:]
         self.contact_force_sum_w += s.contact_force_w
-        self.contact_peak = torch.maximum(self.contact_peak, s.contact_force_w.norm(dim=-1))
+        peak = s.contact_peak if self.cfg.contact_every_substep else s.contact_force_w.norm(dim=-1)
+        self.contact_peak = torch.maximum(self.contact_peak, peak)
         self.mean_power += (s.joint_torque * s.joint_vel[:, None]).abs().sum(dim=2).mean(dim=1)
         twist = torch.cat([s.base_lin_vel_b[:, :2], s.base_ang_vel_b[:, 2:]], dim=1)
         self.mean_tracking_error += (self.command - twist).square().sum(dim=1)

@@ -102,6 +102,7 @@ def course_env_cfg(base: NavigationEnvCfg, spec: TestEnvSpec, seed: int, cfg: Ev
         frictions=(1.0,),
         added_base_masses=(0.0,),
         randomize_base_collision=False,
+        contact_every_substep=True,  # base collisions per 0.1 s: any contact in any physics step
         pit_starts=PitStartCfg(),  # robots start at the lane's start, not on a rim
         loco_policy=cfg.loco_policy if cfg.loco_policy is not None else base.loco_policy,
         nthread=cfg.nthread,

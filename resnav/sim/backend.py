@@ -35,6 +35,7 @@ class SimState:
     imu_acc: torch.Tensor  # [N, K, 3] accelerometer (specific force, base frame) at every substep
     foot_pos_w: torch.Tensor  # [N, 4, 3] foot frames (contact point of the foot sphere at rest)
     contact_force_w: torch.Tensor  # [N, 13, 3] net contact force acting on each contact body
+    contact_peak: torch.Tensor  # [N, 13] largest norm of that force over the K substeps
     unstable: torch.Tensor  # [N] bool: NaN, exploded or MuJoCo warning in this step; reset these envs
 
     def select(self, env_ids: torch.Tensor) -> SimState:

@@ -259,6 +259,7 @@ class MujocoCpuBackend:
             foot_pos_w=sensor[:, s.foot_pos].view(n, len(FOOT_SITES), 3),
             # MuJoCo's contact sensor reports the force body1 exerts; we report the force acting on it.
             contact_force_w=-sensor[:, s.contact].view(n, len(CONTACT_BODIES), 3),
+            contact_peak=hist[:, :, s.hist_contact].unflatten(2, (len(CONTACT_BODIES), 3)).norm(dim=-1).amax(dim=1),
             unstable=unstable,
         )
 
@@ -313,9 +314,10 @@ class _SensorLayout:
         torque = block([f"{joint}_torque" for joint in JOINT_NAMES])
         self.contact = block([f"{body}_contact" for body in CONTACT_BODIES])
         # Per-substep quantities are gathered into one small history array.
-        self.hist = np.r_[torque, acc]
+        self.hist = np.r_[torque, acc, self.contact]
         self.hist_torque = slice(0, torque.stop - torque.start)
         self.hist_acc = slice(self.hist_torque.stop, self.hist_torque.stop + 3)
+        self.hist_contact = slice(self.hist_acc.stop, self.hist_acc.stop + self.contact.stop - self.contact.start)
 
 
 def _world_to_body(quat: np.ndarray, vec_w: np.ndarray) -> np.ndarray:
