@@ -4,7 +4,6 @@ output file of ``resnav eval`` and ``resnav demo``, and the refusals (missing ch
 from __future__ import annotations
 
 import json
-import math
 import os
 import re
 import subprocess
@@ -48,10 +47,8 @@ def test_course_env_starts_targets_and_exact_lane_visibility(loco_policy: str) -
         np.testing.assert_allclose(env.target_pos_w.numpy(), course.targets[: cfg.lanes])
         np.testing.assert_allclose(env.state.base_pos_w[:, :2].numpy(), course.starts[: cfg.lanes, :2], atol=1e-3)
         seen = [int(env.visibility.visible[robot, course.lane_feature_ids(robot)].sum()) for robot in range(cfg.lanes)]
-        n = 3  # features a lane; at 50 %, 1 or 2 seen, half the robots each
-        assert sorted(seen) == sorted(
-            [math.floor(spec.visibility * n + (k + 0.5) / cfg.lanes) for k in range(cfg.lanes)]
-        )
+        # 3 features a lane: all, none, or at 50 % 2, 1, 2, 1 (half the robots each)
+        assert seen == {100: [3, 3, 3, 3], 50: [2, 1, 2, 1], 0: [0, 0, 0, 0]}[round(100 * spec.visibility)]
     # one episode per robot: no reset after the start, even at the end of the episode
     for _ in range(env.episode_steps):
         env.step(torch.zeros(env.num_envs, 3))

@@ -43,8 +43,14 @@ def test_exact_mode_shows_floor_or_ceil_of_v_n_and_v_over_the_envs(terrain, rati
     assert vis[:, 0].all()  # the 'no feature' id is always visible
     seen = vis[:, 1:].sum(dim=1)
     assert set(seen.tolist()) <= {int(np.floor(ratio * n)), int(np.ceil(ratio * n))}
-    assert abs(seen.float().mean() / n - ratio) <= 1 / 64
+    assert abs(seen.float().mean() / n - ratio) <= 2 / 64
     assert ratio in (0.0, 1.0) or len({tuple(v.tolist()) for v in vis}) > 1  # random, not fixed
+
+
+def test_an_exact_draw_does_not_depend_on_the_batch_size():
+    groups = np.repeat(np.arange(4), 3)  # four lanes of three features
+    few, many = (draw_visibility(k, 12, 0.5, True, groups, torch.Generator().manual_seed(0)) for k in (4, 8))
+    assert torch.equal(few, many[:4])
 
 
 def test_exact_mode_per_group_counts_within_each_group():

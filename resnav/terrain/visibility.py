@@ -14,6 +14,8 @@ import torch
 from resnav.terrain.grid import HeightGrid
 from resnav.terrain.terrain import Terrain
 
+_GOLDEN = (5**0.5 - 1) / 2  # the offsets' step: consecutive envs' offsets spread evenly over [0, 1)
+
 
 def _check_ratio(ratio: torch.Tensor) -> None:
     if ((ratio < 0) | (ratio > 1) | ratio.isnan()).any():
@@ -33,10 +35,12 @@ def draw_visibility(
 
     Sampled: each feature is visible with probability ``ratio``. Exact: env ``i`` sees
     ``floor(ratio * n + d_i)`` of the ``n`` features, counted within each group when ``groups``
-    ([F + 1] or [F] ints, e.g. the course lane of each feature) is given. The offsets ``d_i`` are
-    ``(k + 1/2) / num_envs`` for k = 0 .. num_envs - 1 in a random order, so every env sees
-    ``floor(ratio * n)`` or one more and the share over the envs is ``ratio`` to within
-    ``1 / num_envs``: at 50 % with 3 features a lane, half the envs see 1 and half see 2.
+    ([F + 1] or [F] ints, e.g. the course lane of each feature) is given. The offsets
+    ``d_i = frac(1/2 + i / golden ratio)`` spread evenly over [0, 1) for any number of envs, so every
+    env sees ``floor(ratio * n)`` or one more and the share over the envs is ``ratio`` to within
+    about ``1 / num_envs``: at 50 % with 3 features a lane, half the envs see 1 and half see 2
+    (49 and 51 of 100). Which features are hidden is random; env i's draw does not depend on
+    how many envs are drawn with it.
     """
     r = torch.as_tensor(ratio, dtype=torch.float32, device=device).reshape(-1)
     if r.numel() not in (1, num_envs):
@@ -59,8 +63,8 @@ def draw_visibility(
         order = torch.argsort(g[None, :] * 2.0 + keys.double(), dim=1)  # by group, random inside a group
         g_sorted = g[order]
         rank = torch.arange(num_features, device=device)[None, :] - start[g_sorted]
-        rank_of_env = torch.randperm(num_envs, generator=generator, device=device)
-        offset = ((rank_of_env.double() + 0.5) / num_envs)[:, None]
+        # Env i's offset depends on i alone, so an env's draw does not change with the batch size.
+        offset = torch.remainder(0.5 + torch.arange(num_envs, device=device).double() * _GOLDEN, 1.0)[:, None]
         quota = torch.floor(r.double() * counts[g_sorted] + offset)
         feat = torch.zeros_like(keys, dtype=torch.bool).scatter_(1, order, rank < quota)
     return torch.cat([ones, feat], dim=1)
