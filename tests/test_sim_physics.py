@@ -66,8 +66,8 @@ def test_contact_peak_is_the_largest_force_over_the_substeps(flat_model, stand_t
     dropped from 10 cm, so the feet hit the ground between the 20 ms samples)."""
     whole, single = MujocoCpuBackend(flat_model, num_envs=1), MujocoCpuBackend(flat_model, num_envs=1)
     dropped = torch.tensor([[0.0, 0.0, STAND_BASE_HEIGHT + 0.1]], dtype=torch.float64)
+    upright = torch.tensor([[1.0, 0.0, 0.0, 0.0]], dtype=torch.float64)
     for sim in (whole, single):
-        upright = torch.tensor([[1.0, 0.0, 0.0, 0.0]], dtype=torch.float64)
         sim.reset(torch.arange(1), dropped, upright, torch.tensor(DEFAULT_JOINT_POS)[None])
     peaks, last = [], []
     for _ in range(10):
