@@ -1,8 +1,9 @@
 """A robot's test episode depends only on its own state and commands, not on the robots beside it.
 
-Run in a subprocess with torch's scalar CPU kernels (``ATEN_CPU_CAPABILITY=default``): the
-vectorised ones round the last bit differently by tensor length, which the README describes. With
-them, anything that couples envs (a batch statistic in an observation, a reset or a curriculum
+Run in a subprocess with torch's scalar CPU kernels (``ATEN_CPU_CAPABILITY=default``) and MKL's
+strict AVX2 code path (``MKL_CBWR=AVX2,STRICT``): the vectorised kernels round the last bit
+differently by tensor length, which the README describes, and on AVX-512 Xeons MKL's matrix
+products do so by batch size (the locomotion and navigation MLPs). With both pinned, anything that couples envs (a batch statistic in an observation, a reset or a curriculum
 that touches the wrong rows) shows up as a nonzero difference.
 """
 
@@ -27,7 +28,7 @@ print(json.dumps(env_gaps("ours", spec, 4, 45)))
 
 
 def test_robots_end_alike_in_a_batch_of_four_and_of_eight():
-    env = {**os.environ, "ATEN_CPU_CAPABILITY": "default"}
+    env = {**os.environ, "ATEN_CPU_CAPABILITY": "default", "MKL_CBWR": "AVX2,STRICT"}
     done = subprocess.run([sys.executable, "-c", PROBE], cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-2000:]
     gaps = json.loads(done.stdout.strip().splitlines()[-1])
