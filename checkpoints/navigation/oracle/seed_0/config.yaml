@@ -24,9 +24,7 @@ env:
     cone: elliptic
     impratio: 1.0
     noslip_iterations: 3
-    ccd_iterations: 35
     ground_friction: 1.0
-    pit_walls: true
   terrain:
     resolution: 0.04
     tile_size: 8.0
@@ -58,13 +56,6 @@ env:
       size:
       - 0.6
       - 2.0
-    stairs:
-      step_height:
-        easy: 0.05
-        hard: 0.23
-      step_width: 0.31
-      platform: 3.0
-      down_share: 0.5
     obstacles:
       count:
         easy: 3
@@ -282,14 +273,12 @@ env:
       params:
         std: 0.5
         window_s: 1.0
-      after_clip: false
     position_soft:
       func: resnav.envs.mdp.nav_rewards:position_tracking
       weight: 5.0
       params:
         std: 2.0
         window_s: 2.0
-      after_clip: false
     heading:
       func: resnav.envs.mdp.nav_rewards:heading_tracking
       weight: 3.0
@@ -297,7 +286,6 @@ env:
         std: 1.0
         window_s: 2.0
         max_distance: 1.0
-      after_clip: false
     stand_still:
       func: resnav.envs.mdp.nav_rewards:stand_still
       weight: 3.0
@@ -305,88 +293,61 @@ env:
         std: 0.2
         window_s: 1.0
         max_distance: 0.5
-      after_clip: false
     termination:
       func: resnav.envs.mdp.nav_rewards:termination
       weight: -15.0
       params: {}
-      after_clip: false
     base_collision:
       func: resnav.envs.mdp.nav_rewards:base_collision
       weight: -0.5
       params: {}
-      after_clip: false
     thigh_collision:
       func: resnav.envs.mdp.nav_rewards:thigh_collision
       weight: -0.2
       params: {}
-      after_clip: false
     time:
       func: resnav.envs.mdp.nav_rewards:time_penalty
       weight: -0.25
       params:
         radius: 0.5
-      after_clip: false
     progress:
       func: resnav.envs.mdp.nav_rewards:TargetProgress
       weight: 1.0
       params: {}
-      after_clip: false
     energy:
       func: resnav.envs.mdp.nav_rewards:energy
       weight: -0.0002
       params: {}
-      after_clip: false
     action_rate:
       func: resnav.envs.mdp.nav_rewards:action_rate
       weight: -0.1
       params: {}
-      after_clip: false
     action_magnitude:
       func: resnav.envs.mdp.nav_rewards:action_magnitude
       weight: -0.02
       params: {}
-      after_clip: false
     loco_tracking:
       func: resnav.envs.mdp.nav_rewards:locomotion_tracking_error
       weight: -0.5
       params: {}
-      after_clip: false
     overspeed:
       func: resnav.envs.mdp.nav_rewards:overspeed
       weight: -2.0
       params: {}
-      after_clip: false
     yaw_rate:
       func: resnav.envs.mdp.nav_rewards:yaw_rate
       weight: -0.05
       params: {}
-      after_clip: false
     heading_misalignment:
       func: resnav.envs.mdp.nav_rewards:heading_misalignment
       weight: -0.2
       params: {}
-      after_clip: false
     small_command:
       func: resnav.envs.mdp.nav_rewards:small_command
       weight: -0.5
       params:
         min_speed: 0.2
         radius: 1.0
-      after_clip: false
-  terminations:
-    bad_orientation:
-      func: resnav.envs.mdp.terminations:bad_orientation
-      params: {}
-    base_below_ground:
-      func: resnav.envs.mdp.terminations:base_below_ground
-      params: {}
-    physics_unstable:
-      func: resnav.envs.mdp.nav_terminations:physics_unstable
-      params: {}
-    out_of_terrain:
-      func: resnav.envs.mdp.terminations:out_of_terrain
-      params: {}
   visibility: 1.0
   visibility_exact: false
   visibility_per_group: false
@@ -404,18 +365,12 @@ env:
   - 0.0
   - 5.0
   randomize_base_collision: true
-  contact_every_substep: false
-  pit_starts:
-    share: 0.0
-    inner: 0.15
-    outer: 0.25
-    per_tile: 64
   nthread: null
   torch_threads: 1
 train:
   num_steps_per_env: 48
   max_iterations: 2000
-  save_interval: 5
+  save_interval: 10
   obs_groups:
     actor:
     - scan
