@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -33,6 +34,12 @@ def test_all_six_settings_are_presets() -> None:
     nopro = get_preset("nav", "nopro")[0].observations["proprio"]
     assert nopro["joint_torque_history"].scale == 0.0 and nopro["base_lin_vel"].scale != 0.0
     assert get_preset("nav", "noext")[0].observations["scan"]["foot_scan"].scale == 0.0
+
+
+def test_ours_bare_differs_from_ours_only_in_the_pit_walls() -> None:
+    (ours, ours_train), (bare, bare_train) = get_preset("nav", "ours"), get_preset("nav", "ours_bare")
+    assert ours.physics.pit_walls and not bare.physics.pit_walls
+    assert replace(bare, physics=ours.physics) == ours and bare_train == ours_train
 
 
 def test_train_tiny_writes_checkpoint_and_policy_navigates(loco_policy, tmp_path: Path) -> None:

@@ -256,6 +256,13 @@ def nav_ours_recovery() -> tuple[NavigationEnvCfg, dict]:
     return nav_recovery_practice(env), train
 
 
+def nav_ours_bare() -> tuple[NavigationEnvCfg, dict]:
+    """Ours on the bare heightfield (no boxes lining the pits), the physics the shipped Ours seed 0
+    was trained on: a second seed of it tells a lucky checkpoint from a cost of the lined pits."""
+    env, train = nav_ours()
+    return replace(env, physics=replace(env.physics, pit_walls=False)), train
+
+
 def nav_oracle() -> tuple[NavigationEnvCfg, dict]:
     """Oracle: as Ours with every obstacle and pit visible in training."""
     env, train = nav_ours()
@@ -315,6 +322,7 @@ PRESETS: dict[str, dict[str, Callable[[], tuple[object, dict]]]] = {
     "nav": {
         "ours": nav_ours,
         "ours_recovery": nav_ours_recovery,
+        "ours_bare": nav_ours_bare,
         "oracle": nav_oracle,
         "nopro": nav_nopro,
         "noext": nav_noext,
