@@ -24,6 +24,8 @@ from resnav.utils.config_io import to_plain
 SHIPPED = sorted(p for p in CHECKPOINT_ROOT.glob("*/seed_*") if p.parent.name in PRESETS["nav"])
 OBSERVATION_FIELDS = ("observations", "actor_groups", "critic_groups")
 MODEL_FIELDS = ("actor", "critic", "obs_groups")
+# Training presets that differ from a setting only in physics or curriculum, not in what the policy sees.
+TRAINING_VARIANTS = {"ours": ("ours_bare",)}
 
 
 def test_the_paper_settings_that_were_trained_are_shipped() -> None:
@@ -35,7 +37,8 @@ def test_shipped_config_matches_its_preset(folder: Path) -> None:
     setting = folder.parent.name
     assert len(list(folder.glob("model_*.pt"))) == 1, f"{folder} must hold exactly one model_<it>.pt"
     saved = yaml.safe_load((folder / "config.yaml").read_text())
-    assert (saved["task"], saved["preset"]) == ("nav", setting)
+    assert saved["task"] == "nav"
+    assert saved["preset"] in (setting, *TRAINING_VARIANTS.get(setting, ())), f"{folder}: trained as {saved['preset']}"
     env_cfg, train_cfg = (to_plain(part) for part in get_preset("nav", setting))
     for field in OBSERVATION_FIELDS:
         assert saved["env"][field] == env_cfg[field], f"{folder}: env.{field} differs from the {setting} preset"
