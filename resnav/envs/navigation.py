@@ -38,7 +38,7 @@ from resnav.envs.mdp import nav_terminations as nav_term
 from resnav.envs.mdp import observations as obs
 from resnav.envs.mdp import terminations as term
 from resnav.envs.mdp.nav_commands import NavigationGoal, NavigationGoalCfg
-from resnav.envs.mdp.nav_curriculum import ReachCurriculum
+from resnav.envs.mdp.nav_curriculum import ReachCurriculum, column_top_levels
 from resnav.envs.mdp.nav_events import randomize_base_collision
 from resnav.envs.mdp.pit_starts import PitEdgeStarts, PitStartCfg
 from resnav.navigators.base import NavBatch
@@ -179,6 +179,8 @@ class NavigationEnvCfg:
     success_radius: float = 0.5  # "reached the target": planar distance at the episode's end [m]
     curriculum: bool = True
     max_init_level: int = 3
+    # highest curriculum level per terrain type, e.g. {"pits_hilly": 4}; unlisted types reach the top
+    level_caps: dict[str, int] = field(default_factory=dict)
     fixed_level: int | None = None
     frictions: tuple[float, ...] = (0.5, 0.75, 1.0, 1.25)
     added_base_masses: tuple[float, ...] = (-5.0, 0.0, 5.0)
@@ -236,6 +238,8 @@ class NavigationEnv(VecEnv):
             dev,
             enabled=cfg.curriculum and cfg.fixed_level is None,
         )
+        if cfg.level_caps:
+            self.curriculum.cap_levels(column_top_levels(cfg.terrain, cfg.level_caps))
         if cfg.fixed_level is not None:
             self.curriculum.levels[:] = cfg.fixed_level
         self.goal = NavigationGoal(cfg.goal, n, self.step_dt, self.gen, dev)

@@ -263,6 +263,18 @@ def nav_ours_bare() -> tuple[NavigationEnvCfg, dict]:
     return replace(env, physics=replace(env.physics, pit_walls=False)), train
 
 
+def nav_ours_bare_capped() -> tuple[NavigationEnvCfg, dict]:
+    """``ours_bare`` with the pit types' curriculum capped at level 4 of 9.
+
+    Ours seed 1's validation Pits-50 fell from 51-64 % at iterations 115-175 to 22-51 % later,
+    while the mean level of its hilly pit tiles climbed from about 4 to 5.8 at 250 and 6.1 at 359
+    (``checkpoints/navigation/ours/seed_1/TRAINING.md``). A fine-tune of its iteration 175 with
+    this cap tests whether the denser pits of the upper levels cost it.
+    """
+    env, train = nav_ours_bare()
+    return replace(env, level_caps={"pits_hilly": 4, "pits_boxes": 4}), train
+
+
 def nav_oracle() -> tuple[NavigationEnvCfg, dict]:
     """Oracle: as Ours with every obstacle and pit visible in training."""
     env, train = nav_ours()
@@ -323,6 +335,7 @@ PRESETS: dict[str, dict[str, Callable[[], tuple[object, dict]]]] = {
         "ours": nav_ours,
         "ours_recovery": nav_ours_recovery,
         "ours_bare": nav_ours_bare,
+        "ours_bare_capped": nav_ours_bare_capped,
         "oracle": nav_oracle,
         "nopro": nav_nopro,
         "noext": nav_noext,
