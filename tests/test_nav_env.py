@@ -100,6 +100,8 @@ def test_auto_reset_logs_every_reward_term(env: NavigationEnv) -> None:
     for name in env.rewards.cfgs:
         assert f"Episode_Reward/{name}" in logs
     assert "Episode/success" in logs and "Curriculum/terrain_level" in logs
+    for name in env.cfg.terrain.types:  # 4 envs, one per type column
+        assert 0 <= logs[f"Curriculum/level_{name}"] <= env.cfg.terrain.num_rows - 1
     for name in env.cfg.terminations:
         assert f"Episode_Termination/{name}" in logs
     assert (env.time_left > 0).all()

@@ -240,6 +240,8 @@ class NavigationEnv(VecEnv):
         )
         if cfg.level_caps:
             self.curriculum.cap_levels(column_top_levels(cfg.terrain, cfg.level_caps))
+        column_types = [cfg.terrain.column_type(c) for c in range(cfg.terrain.num_cols)]
+        self.column_type_index = torch.tensor([cfg.terrain.types.index(t) for t in column_types], device=dev)
         if cfg.fixed_level is not None:
             self.curriculum.levels[:] = cfg.fixed_level
         self.goal = NavigationGoal(cfg.goal, n, self.step_dt, self.gen, dev)
@@ -441,6 +443,11 @@ class NavigationEnv(VecEnv):
         self.curriculum.update_reached(env_ids[~rim], reached[~rim])
         log = self.rewards.reset(env_ids, self.episode_length_buf[env_ids].float() * self.step_dt)
         log["Curriculum/terrain_level"] = float(self.curriculum.levels.float().mean())
+        env_types = self.column_type_index[self.curriculum.types]
+        for index, name in enumerate(self.cfg.terrain.types):
+            in_type = env_types == index
+            if in_type.any():
+                log[f"Curriculum/level_{name}"] = float(self.curriculum.levels[in_type].float().mean())
         log["Episode/success"] = float(reached.float().mean())
         log["Episode/final_distance"] = float(distance.mean())
         log["Episode_Termination/fall"] = float(self.terminated[env_ids].float().mean())
