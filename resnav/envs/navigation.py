@@ -444,10 +444,12 @@ class NavigationEnv(VecEnv):
         log = self.rewards.reset(env_ids, self.episode_length_buf[env_ids].float() * self.step_dt)
         log["Curriculum/terrain_level"] = float(self.curriculum.levels.float().mean())
         env_types = self.column_type_index[self.curriculum.types]
-        for index, name in enumerate(self.cfg.terrain.types):
-            in_type = env_types == index
-            if in_type.any():
-                log[f"Curriculum/level_{name}"] = float(self.curriculum.levels[in_type].float().mean())
+        num_types = len(self.cfg.terrain.types)
+        counts = torch.bincount(env_types, minlength=num_types)
+        sums = torch.bincount(env_types, weights=self.curriculum.levels.float(), minlength=num_types)
+        for name, count, total in zip(self.cfg.terrain.types, counts.tolist(), sums.tolist(), strict=True):
+            if count:
+                log[f"Curriculum/level_{name}"] = total / count
         log["Episode/success"] = float(reached.float().mean())
         log["Episode/final_distance"] = float(distance.mean())
         log["Episode_Termination/fall"] = float(self.terminated[env_ids].float().mean())

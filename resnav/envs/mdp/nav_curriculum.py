@@ -40,7 +40,7 @@ class ReachCurriculum(TerrainCurriculum):
                 f"got {top_levels.tolist()}"
             )
         self.top_levels = top_levels.to(self.levels.device)
-        self.levels.copy_(torch.minimum(self.levels, self.top_levels[self.types]))
+        self._clamp_to_caps()
 
     def update_reached(self, env_ids: torch.Tensor, reached: torch.Tensor) -> None:
         if not self.enabled or len(env_ids) == 0:
@@ -60,4 +60,7 @@ class ReachCurriculum(TerrainCurriculum):
         climbed higher)."""
         super().load_state_dict(state)
         if self.top_levels is not None:
-            self.levels.copy_(torch.minimum(self.levels, self.top_levels[self.types]))
+            self._clamp_to_caps()
+
+    def _clamp_to_caps(self) -> None:
+        self.levels.copy_(torch.minimum(self.levels, self.top_levels[self.types]))
