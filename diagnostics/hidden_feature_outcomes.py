@@ -32,7 +32,9 @@ def outcome_rows(results: dict, env_name: str) -> list[tuple]:
     """(setting, pattern, n, reached, misstepped, fell, hidden radius, hidden depth) per group."""
     spec = parse_test_envs(env_name)[0]
     cfg = results["eval"]
-    course = load_course(spec.kind, cfg["lanes"], cfg["course_seed"], cfg.get("lane_walls", 0.0))
+    course = load_course(
+        spec.kind, cfg["lanes"], cfg["course_seed"], cfg.get("lane_walls", 0.0), cfg.get("mirror", False)
+    )
     features = course.terrain.features
     rows = []
     for run in (r for r in results["runs"] if r["env"] == spec.name):

@@ -86,6 +86,7 @@ def _eval_nav(args: argparse.Namespace) -> int:
         episode_s=args.episode_s,
         velocity_limit=args.velocity_limit,
         lane_walls=args.lane_walls,
+        mirror=args.mirror_courses,
         out=args.out,
         checkpoints=args.checkpoints,
         allow_untrained=args.allow_untrained,
@@ -250,6 +251,12 @@ def build_parser() -> argparse.ArgumentParser:
         default=0.0,
         help="walls this high [m] along every lane boundary, seen by every navigator (default 0: none), "
         "closing the free strip beside the features",
+    )
+    evaluate_parser.add_argument(
+        "--mirror-courses",
+        action="store_true",
+        help="reflect every lane across its centre line, so that the features staggered to +y lie at -y "
+        "and back (same draws otherwise): measures how much a route habit of one side decides the score",
     )
     evaluate_parser.add_argument("--out", type=Path, default=None, help="output folder (default: results/<timestamp>)")
     evaluate_parser.add_argument("--json", action="store_true", help="print one JSON object")

@@ -15,9 +15,9 @@ import numpy as np
 import pytest
 import torch
 
-from resnav.cli import main
+from resnav.cli import build_parser, main
 from resnav.envs.loco_controller import SHIPPED_POLICY_DIR
-from resnav.eval.course_env import CourseEnv, EvalConfig, course_env_cfg, load_course, parse_test_envs
+from resnav.eval.course_env import CourseEnv, EvalConfig, course_env_cfg, eval_course, load_course, parse_test_envs
 from resnav.eval.nav import parse_seeds
 from resnav.eval.runner import RunKey, run_one
 from resnav.eval.settings import env_config, parse_settings
@@ -201,3 +201,13 @@ def test_lane_walls_stop_a_robot_walking_off_its_lane_and_a_bad_height_is_refuse
     assert lowest_y[0.8] > 0.15, lowest_y  # held by the wall at y = 0 (base half width about 0.27 m)
     with pytest.raises(SystemExit, match="--lane-walls must be >= 0"):
         main(["eval", "--settings", "planner", "--seeds", "0", "--lane-walls", "-1"])
+
+
+def test_mirror_courses_flag_reaches_the_course() -> None:
+    """``--mirror-courses`` sets ``EvalConfig.mirror``, whose course puts lane 0's second pit at -y."""
+    assert build_parser().parse_args(["eval", "--mirror-courses"]).mirror_courses
+    assert not build_parser().parse_args(["eval"]).mirror_courses
+    plain, mirrored = (eval_course("pits", EvalConfig(num_robots=1, mirror=m)) for m in (False, True))
+    y_mid = plain.starts[0, 1]
+    assert mirrored.config.mirror and not plain.config.mirror
+    assert plain.terrain.features[1].shape.cy > y_mid > mirrored.terrain.features[1].shape.cy

@@ -152,6 +152,28 @@ def test_lane_walls_close_the_lane_edges_and_keep_the_features(course):
         CourseConfig(lane_walls=-0.1)
 
 
+def test_a_mirrored_course_swaps_the_sides_of_the_staggered_features():
+    cfg = CourseConfig(kind="pits", num_lanes=6, lanes_per_row=6, seed=1)
+    plain, mirrored = build_course(cfg), build_course(replace(cfg, mirror=True))
+    np.testing.assert_array_equal(mirrored.starts, plain.starts)
+    np.testing.assert_array_equal(mirrored.targets, plain.targets)
+    t, m = plain.terrain, mirrored.terrain
+    assert [(f.name, f.level, f.group) for f in m.features] == [(f.name, f.level, f.group) for f in t.features]
+    res, origin = t.true.resolution, np.asarray(t.true.origin)
+    y_cells = origin[1] + np.arange(t.true.shape[1]) * res
+    for k, (f, g) in enumerate(zip(t.features, m.features, strict=True), start=1):
+        y_mid = plain.starts[f.group, 1]
+        assert g.shape.cx == f.shape.cx and g.shape.cy - y_mid == pytest.approx(y_mid - f.shape.cy)
+        assert getattr(g.shape, "yaw", 0.0) == -getattr(f.shape, "yaw", 0.0)
+        index = k - plain.lane_feature_ids(f.group)[0]  # 0: across the straight line, 1: staggered first
+        if index == 1:
+            assert f.shape.cy > y_mid + 0.2 and g.shape.cy < y_mid - 0.2
+        cells_f, cells_g = np.nonzero(t.feature_ids == k), np.nonzero(m.feature_ids == k)
+        assert len(cells_g[0]) == pytest.approx(len(cells_f[0]), rel=0.05)  # the same pit, rasterised
+        assert y_cells[cells_g[1]].mean() - y_mid == pytest.approx(y_mid - y_cells[cells_f[1]].mean(), abs=0.05)
+    assert (m.true.heights < 0).sum() == pytest.approx((t.true.heights < 0).sum(), rel=0.05)
+
+
 def test_bad_configs_name_the_value():
     with pytest.raises(ValueError, match="wobbly"):
         TerrainConfig(types=("wobbly",))  # type: ignore[arg-type]

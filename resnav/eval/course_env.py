@@ -69,6 +69,7 @@ class EvalConfig:
     velocity_limit: float = 1.0  # [m/s] the speed limit every robot is given (the top of training's range)
     course_seed: int = 0  # the course layout; the eval seed draws visibility and noise
     lane_walls: float = 0.0  # [m] walls along the lane boundaries (``CourseConfig.lane_walls``; 0: none)
+    mirror: bool = False  # every lane reflected across its centre line (``CourseConfig.mirror``)
     num_lanes: int = 100  # lanes of the full course
     loco_policy: str | None = None  # None: the shipped checkpoints/locomotion/policy.pt
     nthread: int | None = None  # MuJoCo rollout threads (None: one per core)
@@ -79,11 +80,18 @@ class EvalConfig:
 
 
 @cache
-def load_course(kind: CourseKind, lanes: int, seed: int = 0, lane_walls: float = 0.0) -> TestCourse:
+def load_course(
+    kind: CourseKind, lanes: int, seed: int = 0, lane_walls: float = 0.0, mirror: bool = False
+) -> TestCourse:
     """The ``kind`` course with its first ``lanes`` lanes (a lane depends only on its index and the seed,
-    so a smaller course is the start of the full one), walled by ``lane_walls`` metres if > 0. Cached:
-    a full course takes about a minute."""
-    return build_course(CourseConfig(kind=kind, num_lanes=lanes, seed=seed, lane_walls=lane_walls))
+    so a smaller course is the start of the full one), walled by ``lane_walls`` metres if > 0 and
+    mirrored if ``mirror``. Cached: a full course takes about a minute."""
+    return build_course(CourseConfig(kind=kind, num_lanes=lanes, seed=seed, lane_walls=lane_walls, mirror=mirror))
+
+
+def eval_course(kind: CourseKind, cfg: EvalConfig) -> TestCourse:
+    """The ``kind`` course that ``cfg`` evaluates on."""
+    return load_course(kind, cfg.lanes, cfg.course_seed, cfg.lane_walls, cfg.mirror)
 
 
 def course_env_cfg(base: NavigationEnvCfg, spec: TestEnvSpec, seed: int, cfg: EvalConfig) -> NavigationEnvCfg:

@@ -76,6 +76,7 @@ def main(
     episode_s: float = 18.0,
     velocity_limit: float = 1.0,
     lane_walls: float = 0.0,
+    mirror: bool = False,
     out: Path | None = None,
     checkpoints: Path | None = None,
     allow_untrained: bool = False,
@@ -94,6 +95,7 @@ def main(
             episode_s=episode_s,
             velocity_limit=velocity_limit,
             lane_walls=lane_walls,
+            mirror=mirror,
             loco_policy=loco_policy,
         )
         out_dir, results = run_evaluation(

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from resnav.eval.course_env import EvalConfig, load_course
+from resnav.eval.course_env import EvalConfig, eval_course
 from resnav.eval.figures import ablation_png, trajectories_png
 from resnav.eval.runner import RunResult
 from resnav.eval.settings import PLANNER, SETTINGS, TABLE_SETTINGS
@@ -255,6 +255,8 @@ def write_report(
     heading, _, body = table1_markdown(table, envs, settings).partition("\n")
     if cfg.lane_walls > 0:
         heading += f"\n\nCourse variant: {cfg.lane_walls:g} m walls along every lane boundary (`--lane-walls`)."
+    if cfg.mirror:
+        heading += "\n\nCourse variant: every lane mirrored across its centre line (`--mirror-courses`)."
     path.write_text(heading + "\n" + body + "\n" + outcomes_markdown(results, envs, settings))
     written.append(path)
     path = out_dir / "trajectories.npz"
@@ -269,11 +271,13 @@ def write_report(
     first_seed = min(r.key.seed for r in results)
     for env in envs:
         runs = [r for r in results if r.key.env.name == env and r.key.seed == first_seed]
-        course = load_course(runs[0].key.env.kind, cfg.lanes, cfg.course_seed, cfg.lane_walls)
+        course = eval_course(runs[0].key.env.kind, cfg)
         path = out_dir / f"trajectories_{env}.png"
         title = f"{env}, seed {first_seed}: {len(runs[0].lanes)} robots per setting, {cfg.episode_s:g} s episode"
         if cfg.lane_walls > 0:
             title += f", {cfg.lane_walls:g} m lane walls"
+        if cfg.mirror:
+            title += ", mirrored"
         trajectories_png(path, course, runs, title)
         written.append(path)
     return written

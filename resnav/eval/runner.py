@@ -20,7 +20,7 @@ from tqdm import tqdm
 from resnav.envs.loco_controller import SHIPPED_POLICY_DIR
 from resnav.envs.mdp.contacts import BASE_ID
 from resnav.envs.mdp.pits import deepest_foot
-from resnav.eval.course_env import CourseEnv, EvalConfig, TestEnvSpec, course_env_cfg, load_course
+from resnav.eval.course_env import CourseEnv, EvalConfig, TestEnvSpec, course_env_cfg, eval_course
 from resnav.eval.failure_sites import failure_sites
 from resnav.eval.metrics import MetricsConfig, Trajectories, robot_metrics, summarize
 from resnav.eval.settings import PLANNER, env_config, load_navigator, run_dir
@@ -105,7 +105,7 @@ def run_one(
 ) -> RunResult:
     """One setting on one test environment with one seed (``checkpoint``: this one, not the latest)."""
     start = time.perf_counter()
-    course = load_course(key.env.kind, cfg.lanes, cfg.course_seed, cfg.lane_walls)
+    course = eval_course(key.env.kind, cfg)
     with torch.random.fork_rng():
         torch.manual_seed(key.seed)
         folder = checkpoint.parent if checkpoint is not None else run_dir(key.setting, key.seed, checkpoints)
