@@ -152,7 +152,7 @@ def test_lane_walls_close_the_lane_edges_and_keep_the_features(course):
         CourseConfig(lane_walls=-0.1)
 
 
-def test_a_mirrored_course_swaps_the_sides_of_the_staggered_features():
+def test_a_mirrored_course_is_the_mirror_image_of_the_course_lane_by_lane():
     cfg = CourseConfig(kind="pits", num_lanes=6, lanes_per_row=6, seed=1)
     plain, mirrored = build_course(cfg), build_course(replace(cfg, mirror=True))
     np.testing.assert_array_equal(mirrored.starts, plain.starts)
@@ -160,18 +160,21 @@ def test_a_mirrored_course_swaps_the_sides_of_the_staggered_features():
     t, m = plain.terrain, mirrored.terrain
     assert [(f.name, f.level, f.group) for f in m.features] == [(f.name, f.level, f.group) for f in t.features]
     res, origin = t.true.resolution, np.asarray(t.true.origin)
+    x_cells = origin[0] + np.arange(t.true.shape[0]) * res
     y_cells = origin[1] + np.arange(t.true.shape[1]) * res
     for k, (f, g) in enumerate(zip(t.features, m.features, strict=True), start=1):
         y_mid = plain.starts[f.group, 1]
         assert g.shape.cx == f.shape.cx and g.shape.cy - y_mid == pytest.approx(y_mid - f.shape.cy)
         assert getattr(g.shape, "yaw", 0.0) == -getattr(f.shape, "yaw", 0.0)
-        index = k - plain.lane_feature_ids(f.group)[0]  # 0: across the straight line, 1: staggered first
-        if index == 1:
+        if k - plain.lane_feature_ids(f.group)[0] == 1:  # the first staggered feature: +y, mirrored -y
             assert f.shape.cy > y_mid + 0.2 and g.shape.cy < y_mid - 0.2
         cells_f, cells_g = np.nonzero(t.feature_ids == k), np.nonzero(m.feature_ids == k)
-        assert len(cells_g[0]) == pytest.approx(len(cells_f[0]), rel=0.05)  # the same pit, rasterised
-        assert y_cells[cells_g[1]].mean() - y_mid == pytest.approx(y_mid - y_cells[cells_f[1]].mean(), abs=0.05)
-    assert (m.true.heights < 0).sum() == pytest.approx((t.true.heights < 0).sum(), rel=0.05)
+        np.testing.assert_array_equal(cells_g[0], cells_f[0])
+        offsets_f, offsets_g = y_mid - y_cells[cells_f[1]], y_cells[cells_g[1]] - y_mid
+        np.testing.assert_allclose(np.sort(offsets_g), np.sort(offsets_f), atol=1e-4)
+        inside = g.shape.sdf(x_cells[cells_g[0]], y_cells[cells_g[1]])  # the mirrored raster is the mirrored shape
+        assert (inside <= res).all()
+    np.testing.assert_array_equal(np.sort(m.true.heights, axis=None), np.sort(t.true.heights, axis=None))
 
 
 def test_bad_configs_name_the_value():

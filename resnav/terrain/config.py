@@ -188,8 +188,8 @@ class CourseConfig:
     # seed lays out the same features with and without them.
     lane_walls: float = 0.0
     lane_wall_width: float = 0.12
-    # Reflect every lane across its centre line, so that the staggered features swap sides. The
-    # random draws stay the same: a course and its mirror differ in the side of each feature only.
+    # Reflect every lane across its centre line after it is drawn, so that the staggered features
+    # swap sides: a course and its mirror are exact mirror images, lane by lane.
     mirror: bool = False
     obstacles: ObstacleConfig = field(default_factory=ObstacleConfig)
     pits: PitConfig = field(default_factory=PitConfig)

@@ -3,10 +3,10 @@
 Lane ``l`` sits in row ``l // lanes_per_row`` (along x) and slot ``l % lanes_per_row`` (along y)
 on flat ground. Its robot starts on the lane centre line facing +x; the target lies
 ``goal_distance`` ahead. The first feature stands across the straight line between them; the
-others are staggered alternately to +y and -y, starting with +y; a ``mirror`` course reflects every
-lane across its centre line, so that its staggering starts with -y. A lane is redrawn until its
-target is reachable from its start inside the lane. With ``lane_walls`` > 0 a wall of that height
-runs along every lane boundary.
+others are staggered alternately to +y and -y, starting with +y. A lane is redrawn until its
+target is reachable from its start inside the lane. A ``mirror`` course then reflects every lane
+across its centre line (its grid is symmetric about it), so that the same lanes stagger to -y
+first. With ``lane_walls`` > 0 a wall of that height runs along every lane boundary.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from resnav.terrain.config import CourseConfig
 from resnav.terrain.features import Feature, footprint, sample_obstacle, sample_pit, stamp
 from resnav.terrain.grid import HeightGrid
 from resnav.terrain.points import clearance, connected
-from resnav.terrain.shapes import Box, Shape
+from resnav.terrain.shapes import Box
 from resnav.terrain.terrain import Terrain
 from resnav.terrain.traversability import TraversabilityLayers, traversability
 
@@ -56,18 +56,15 @@ def _lane_features(
     xs = np.linspace(x_a, x_b, n) if n > 1 else np.array([(x_a + x_b) / 2])
     half = cfg.lane_width / 2 - 0.3
     line_x = np.linspace(x_start, x_start + cfg.goal_distance, 200)
-    mirror = -1.0 if cfg.mirror else 1.0
     for k, x in enumerate(xs):
         side = 0.0 if k == 0 else (1 if k % 2 else -1) * rng.uniform(0.3, 0.7)
-        cx, cy = x + rng.uniform(-0.2, 0.2), y_mid + mirror * (side + (rng.uniform(-0.1, 0.1) if k == 0 else 0.0))
+        cx, cy = x + rng.uniform(-0.2, 0.2), y_mid + side + (rng.uniform(-0.1, 0.1) if k == 0 else 0.0)
         if cfg.kind == "obstacles":
             name, shape = sample_obstacle(rng, cx, cy, cfg.obstacles)
             height_range = cfg.obstacles.height
         else:
             name, shape = sample_pit(rng, cx, cy, cfg.pits)
             height_range = cfg.pits.depth
-        if cfg.mirror:
-            shape = mirrored_yaw(shape)
         if abs(cy - y_mid) + shape.radius > half or not (x_start + 0.8 <= cx - shape.radius):
             return None
         if cx + shape.radius > x_start + cfg.goal_distance - 0.8:
@@ -82,9 +79,25 @@ def _lane_features(
     return true, ids, feats
 
 
-def mirrored_yaw(shape: Shape) -> Shape:
-    """``shape`` reflected across the x axis through its own centre (a box's yaw negated)."""
-    return replace(shape, yaw=-shape.yaw) if isinstance(shape, Box) else shape
+def mirror_lane(
+    heights: np.ndarray, ids: np.ndarray, features: list[Feature], y_mid: float
+) -> tuple[np.ndarray, np.ndarray, list[Feature]]:
+    """A lane's arrays and features reflected across its centre line ``y = y_mid``.
+
+    Lane cell ``j`` lies at ``j * resolution`` from the lane's edge, so the centre line maps cell
+    ``j`` to ``lane_ny - j``; cell 0, on the boundary and flat, stays where it is.
+    """
+
+    def flip(a: np.ndarray) -> np.ndarray:
+        out = a.copy()
+        out[:, 1:] = a[:, :0:-1]
+        return out
+
+    def reflect(f: Feature) -> Feature:
+        shape = replace(f.shape, cy=2 * y_mid - f.shape.cy)
+        return replace(f, shape=replace(shape, yaw=-shape.yaw) if isinstance(shape, Box) else shape)
+
+    return flip(heights), flip(ids), [reflect(f) for f in features]
 
 
 def lane_walls(shape: tuple[int, int], cfg: CourseConfig, rows: int) -> np.ndarray:
@@ -134,6 +147,8 @@ def build_course(cfg: CourseConfig | None = None, max_tries: int = 200) -> TestC
         else:
             raise RuntimeError(f"course lane {lane}: no reachable layout in {max_tries} tries (seed {cfg.seed})")
         lane_true, lane_ids, lane_feats = drawn
+        if cfg.mirror:
+            lane_true, lane_ids, lane_feats = mirror_lane(lane_true, lane_ids, lane_feats, y_mid)
         true[wx, wy] = lane_true
         ids[wx, wy] = np.where(lane_ids > 0, lane_ids + len(features), 0)
         features.extend(lane_feats)
