@@ -269,7 +269,9 @@ def nav_ours_bare_capped() -> tuple[NavigationEnvCfg, dict]:
     Ours seed 1's validation Pits-50 fell from 51-64 % at iterations 115-175 to 22-51 % later,
     while the mean level of its hilly pit tiles climbed from about 4 to 5.8 at 250 and 6.1 at 359
     (``checkpoints/navigation/ours/seed_1/TRAINING.md``). A fine-tune of its iteration 175 with
-    this cap tests whether the denser pits of the upper levels cost it.
+    this cap tests whether the denser pits of the upper levels cost it. It did not help: its best
+    pick scored below the uncapped one on the test courses, so the idea is dropped
+    (``checkpoints/navigation/in_progress/ours_bare_capped/seed_1/TRAINING.md``).
     """
     env, train = nav_ours_bare()
     return replace(env, level_caps={"pits_hilly": 4, "pits_boxes": 4}), train
