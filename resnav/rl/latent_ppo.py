@@ -9,8 +9,18 @@ The critic's feature is a fixed target (detached): the latent loss trains the ac
 LSTM and alignment head only. Upstream ``PPO.update`` assembles its loss inline with no hook, so
 ``update`` is rewritten here (own code, same algorithm) for what the navigation presets use:
 clipped surrogate and value losses, adaptive learning rate, gradient clipping, multi-GPU
-gradient reduction. RND, symmetry augmentation and mixed precision are refused. With a
-coefficient of 0 (NoReg) the latent distance is still measured and logged, without gradient.
+gradient reduction. RND and mixed precision are refused. With a coefficient of 0 (NoReg) the
+latent distance is still measured and logged, without gradient.
+
+Left-right mirror augmentation (``symmetry_cfg={"mirror": "<module>:<builder>"}``, the builder
+taking the env and returning a ``resnav.envs.mdp.mirror.LeftRightMirror``) appends the mirrored
+samples to every minibatch, as rsl-rl's ``Symmetry`` extension does for feed-forward policies
+(Mittal et al., ICRA 2024): the surrogate, value and latent losses see both, with the original
+samples' advantages, returns and old log-probabilities. rsl-rl refuses recurrent actors there,
+because a mirrored trajectory needs the memory the actor would have had on the mirrored
+observations. Here the rollout keeps that memory: each step also runs the actor's encoders and
+LSTM on the mirrored observations (no sampling), and the storage's critic hidden-state slot,
+unused by the feed-forward critic, carries it into the recurrent minibatches.
 Pinned to rsl-rl-lib 5.5.1: re-check ``update`` against upstream when bumping it.
 """
 
@@ -21,7 +31,10 @@ from collections import defaultdict
 import torch
 from rsl_rl.algorithms import PPO
 from rsl_rl.models import MLPModel
+from rsl_rl.modules import HiddenState
 from rsl_rl.storage import RolloutStorage
+from rsl_rl.utils import resolve_callable
+from tensordict import TensorDict
 from torch import nn
 from torch.nn import functional
 
@@ -31,9 +44,15 @@ class LatentPPO(PPO):
     ``feature`` (``resnav.rl.models``)."""
 
     def __init__(
-        self, actor: MLPModel, critic: MLPModel, storage: RolloutStorage, latent_loss_coef: float = 1.0, **kwargs
+        self,
+        actor: MLPModel,
+        critic: MLPModel,
+        storage: RolloutStorage,
+        latent_loss_coef: float = 1.0,
+        symmetry_cfg: dict | None = None,
+        **kwargs,
     ) -> None:
-        for key in ("rnd_cfg", "symmetry_cfg", "use_mixed_precision"):
+        for key in ("rnd_cfg", "use_mixed_precision"):
             if kwargs.get(key):
                 raise ValueError(f"LatentPPO does not support {key!r} (got {kwargs[key]!r})")
         if latent_loss_coef < 0:
@@ -45,6 +64,37 @@ class LatentPPO(PPO):
             )
         super().__init__(actor, critic, storage, **kwargs)
         self.latent_loss_coef = latent_loss_coef
+        self.mirror = _resolve_mirror(symmetry_cfg, critic)
+        self._mirrored_hidden: HiddenState = None
+
+    # -------------------------------------------------------------- rollout
+    def act(self, obs: TensorDict) -> torch.Tensor:
+        """``PPO.act``; with mirror augmentation a recurrent actor also steps its memory on the mirror."""
+        actions = super().act(obs)
+        if self.mirror is not None and self.actor.is_recurrent:
+            self.transition.hidden_states = (self.transition.hidden_states[0], self._mirrored_hidden)
+            self._mirrored_hidden = self._step_mirrored_memory(obs)
+        return actions
+
+    def process_env_step(
+        self, obs: TensorDict, rewards: torch.Tensor, dones: torch.Tensor, extras: dict[str, torch.Tensor]
+    ) -> None:
+        super().process_env_step(obs, rewards, dones, extras)
+        if self._mirrored_hidden is not None:
+            for state in self._mirrored_hidden:
+                state[..., dones == 1, :] = 0.0
+
+    @torch.no_grad()
+    def _step_mirrored_memory(self, obs: TensorDict) -> HiddenState:
+        """The actor's LSTM state after this step on the mirrored observations (its own state is kept)."""
+        rnn = self.actor.rnn
+        own = rnn.hidden_state
+        rnn.hidden_state = self._mirrored_hidden
+        try:
+            self.actor.get_latent(self.mirror.observations(obs))
+            return rnn.hidden_state
+        finally:
+            rnn.hidden_state = own
 
     def latent_loss(self) -> torch.Tensor:
         """MSE between the actor's aligned latent and the critic's feature of the last forward passes."""
@@ -79,6 +129,8 @@ class LatentPPO(PPO):
             num_updates += 1
 
         obs = self.storage.observations.flatten(0, 1)
+        if self.mirror is not None:  # the normalisers see both sides, as the losses do
+            obs = torch.cat([obs, self.mirror.observations(obs)])
         self.actor.update_normalization(obs)
         self.critic.update_normalization(obs)
         self.storage.clear()
@@ -89,11 +141,17 @@ class LatentPPO(PPO):
         if self.normalize_advantage_per_mini_batch:
             with torch.no_grad():
                 batch.advantages = (batch.advantages - batch.advantages.mean()) / (batch.advantages.std() + 1e-8)
+        sample_dim = 1 if self.actor.is_recurrent else 0  # recurrent minibatches are time-major [T, B, ...]
+        original = batch.actions.shape[sample_dim]
+        if self.mirror is not None:
+            batch = self._with_mirrored_samples(batch, sample_dim)
+        critic_hidden = None if self.mirror is not None else batch.hidden_states[1]
         self.actor(batch.observations, masks=batch.masks, hidden_state=batch.hidden_states[0], stochastic_output=True)
         log_prob = self.actor.get_output_log_prob(batch.actions)
-        values = self.critic(batch.observations, masks=batch.masks, hidden_state=batch.hidden_states[1])
+        values = self.critic(batch.observations, masks=batch.masks, hidden_state=critic_hidden)
         entropy = self.actor.output_entropy
-        self._adapt_learning_rate(batch.old_distribution_params, self.actor.output_distribution_params)
+        own_params = tuple(p.narrow(sample_dim, 0, original) for p in self.actor.output_distribution_params)
+        self._adapt_learning_rate(batch.old_distribution_params, own_params)
 
         advantages = torch.squeeze(batch.advantages)
         ratio = torch.exp(log_prob - torch.squeeze(batch.old_actions_log_prob))
@@ -112,6 +170,34 @@ class LatentPPO(PPO):
             with torch.no_grad():
                 latent = self.latent_loss()
         return {"surrogate": surrogate, "value": value, "entropy": entropy.mean(), "latent": latent}
+
+    def _with_mirrored_samples(self, batch: RolloutStorage.Batch, sample_dim: int) -> RolloutStorage.Batch:
+        """``batch`` with its mirror image appended along the sample dimension (trajectories, if recurrent).
+
+        The mirrored samples reuse the originals' advantages, returns, values and old log-probabilities;
+        a recurrent actor starts them from the memory the rollout kept on the mirrored observations.
+        """
+
+        def twice(x: torch.Tensor) -> torch.Tensor:
+            return torch.cat([x, x], dim=sample_dim)
+
+        hidden = batch.hidden_states
+        if self.actor.is_recurrent:
+            actor_hidden = tuple(torch.cat([h, m], dim=1) for h, m in zip(hidden[0], hidden[1], strict=True))
+            masks = torch.cat([batch.masks, batch.masks], dim=1)
+        else:
+            actor_hidden, masks = hidden[0], batch.masks
+        return RolloutStorage.Batch(
+            observations=torch.cat([batch.observations, self.mirror.observations(batch.observations)], dim=sample_dim),
+            actions=torch.cat([batch.actions, self.mirror.actions(batch.actions)], dim=sample_dim),
+            values=twice(batch.values),
+            advantages=twice(batch.advantages),
+            returns=twice(batch.returns),
+            old_actions_log_prob=twice(batch.old_actions_log_prob),
+            old_distribution_params=batch.old_distribution_params,
+            hidden_states=(actor_hidden, None),
+            masks=masks,
+        )
 
     def _adapt_learning_rate(self, old_params: tuple[torch.Tensor, ...], new_params: tuple[torch.Tensor, ...]) -> None:
         """rsl-rl's adaptive schedule: divide the lr by 1.5 above 2x the target KL, multiply below half."""
@@ -133,3 +219,21 @@ class LatentPPO(PPO):
                 self.learning_rate = lr.item()
         for group in self.optimizer.param_groups:
             group["lr"] = self.learning_rate
+
+
+def _resolve_mirror(symmetry_cfg: dict | None, critic: MLPModel):
+    """The ``LeftRightMirror`` of ``symmetry_cfg`` (``{"mirror": builder, "env": env}``), or None."""
+    if not symmetry_cfg:
+        return None
+    cfg = dict(symmetry_cfg)
+    env, builder = cfg.pop("env", None), cfg.pop("mirror", None)
+    if cfg:
+        raise ValueError(
+            f"LatentPPO's symmetry_cfg takes only 'mirror' (a builder path such as "
+            f"'resnav.envs.mdp.mirror:navigation_mirror'), got also {sorted(cfg)}"
+        )
+    if builder is None or env is None:
+        raise ValueError(f"LatentPPO's symmetry_cfg needs 'mirror' and the runner's 'env', got {symmetry_cfg}")
+    if critic.is_recurrent:
+        raise ValueError("mirror augmentation needs a feed-forward critic: its hidden-state slot carries the mirror")
+    return resolve_callable(builder)(env)

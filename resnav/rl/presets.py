@@ -277,6 +277,25 @@ def nav_ours_bare_capped() -> tuple[NavigationEnvCfg, dict]:
     return replace(env, level_caps={"pits_hilly": 4, "pits_boxes": 4}), train
 
 
+def mirror_augmented(train: dict) -> dict:
+    """``train`` with left-right mirror augmentation of every PPO minibatch (``LatentPPO``)."""
+    train["algorithm"]["symmetry_cfg"] = {"mirror": "resnav.envs.mdp.mirror:navigation_mirror"}
+    return train
+
+
+def nav_ours_bare_mirror() -> tuple[NavigationEnvCfg, dict]:
+    """``ours_bare`` with left-right mirror augmentation: a fine-tune of a trained Ours.
+
+    Every test and validation lane staggers its second feature to +y and its third to -y, and the
+    trained policies bow out to one side of their own choosing (Ours to +y, NoMem to -y), which
+    the courses reward or punish by side (README, "The courses have a side"). Mirror augmentation
+    makes the policy the same on both sides, so that neither its score nor checkpoint selection
+    depends on which way it happens to lean.
+    """
+    env, train = nav_ours_bare()
+    return env, mirror_augmented(train)
+
+
 def nav_oracle() -> tuple[NavigationEnvCfg, dict]:
     """Oracle: as Ours with every obstacle and pit visible in training."""
     env, train = nav_ours()
@@ -338,6 +357,7 @@ PRESETS: dict[str, dict[str, Callable[[], tuple[object, dict]]]] = {
         "ours_recovery": nav_ours_recovery,
         "ours_bare": nav_ours_bare,
         "ours_bare_capped": nav_ours_bare_capped,
+        "ours_bare_mirror": nav_ours_bare_mirror,
         "oracle": nav_oracle,
         "nopro": nav_nopro,
         "noext": nav_noext,
