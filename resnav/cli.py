@@ -110,6 +110,7 @@ def _eval_select(args: argparse.Namespace) -> int:
         args.loco_policy,
         args.episode_s,
         args.last,
+        args.both_sides,
     )
 
 
@@ -305,6 +306,11 @@ def build_parser() -> argparse.ArgumentParser:
     select.add_argument("--out", type=Path, default=None, help="output folder (default: results/select_<timestamp>)")
     select.add_argument("--episode-s", type=float, default=18.0, help="episode length [s]")
     select.add_argument("--loco-policy", default=None, help="TorchScript locomotion policy (default: the run's)")
+    select.add_argument(
+        "--both-sides",
+        action="store_true",
+        help="also run each environment on its mirrored course; the pick weighs both sides",
+    )
     select.set_defaults(func=_eval_select)
 
     play = _command(groups, "play", help="render a policy to video").add_subparsers(dest="command", required=True)

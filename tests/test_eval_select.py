@@ -42,6 +42,17 @@ def test_select_evaluates_every_checkpoint_on_each_environment(tiny_run: Path, t
         main(select_args(tiny_run, out))
 
 
+def test_select_on_both_sides_adds_the_mirrored_courses_to_the_pick(tiny_run: Path, tmp_path: Path) -> None:
+    out = tmp_path / "both_sides"
+    assert main([*select_args(tiny_run, out, "--both-sides"), "--first", "1"]) == 0
+    rows = [r.split(",") for r in (out / "selection.csv").read_text().splitlines()[1:]]
+    assert sorted(r[1] for r in rows) == ["Obstacles-50", "Obstacles-50 mirrored", "Pits-50", "Pits-50 mirrored"]
+    assert (
+        "| Obstacles-50 | Obstacles-50 mirrored | Pits-50 | Pits-50 mirrored | mean success |"
+        in (out / "selection.md").read_text()
+    )
+
+
 def test_select_refuses_the_test_course_and_a_missing_run(tiny_run: Path, tmp_path: Path) -> None:
     with pytest.raises(SystemExit, match="test course"):
         main(select_args(tiny_run, tmp_path / "a", "--course-seed", "0"))

@@ -5,11 +5,17 @@ Training statistics do not predict the test courses (Ours at iteration 460 train
 iteration of a run on courses with another layout seed than the test courses' (``course_seed`` 0,
 refused here). Writes ``selection.csv`` (one row per iteration and environment) and
 ``selection.md`` (success per environment, the mean and the pick) into a fresh folder.
+
+Every lane of the courses staggers its second feature to +y, so a policy that habitually bows out
+to +y meets them differently from one that bows to -y; ``both_sides`` also runs each environment
+on its mirror image (``EvalConfig.mirror``, rows named ``<env> mirrored``), and the mean, the pick,
+then weighs both sides equally.
 """
 
 from __future__ import annotations
 
 import csv
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +29,7 @@ from resnav.eval.settings import LEARNED
 from resnav.rl.runner import checkpoints_in, recorded_loco_policy
 
 TEST_COURSE_SEED = 0
+MIRRORED = " mirrored"  # suffix of the environment name of a run on the mirrored course
 SELECTION_COLUMNS = (
     "iteration",
     "env",
@@ -62,17 +69,22 @@ def validation_rows(
     envs: tuple[TestEnvSpec, ...],
     cfg: EvalConfig,
     progress: bool = True,
+    both_sides: bool = False,
 ) -> list[dict]:
-    """Evaluate ``checkpoints`` [(iteration, path)] (from ``check_request``) on ``envs``."""
+    """Evaluate ``checkpoints`` [(iteration, path)] (from ``check_request``) on ``envs`` (and, with
+    ``both_sides``, on their mirror images too)."""
     rows = []
-    jobs = [(it, path, spec) for spec in envs for it, path in checkpoints]  # environment-major: one course build each
-    for it, path, spec in tqdm(jobs, desc="select", unit="run", disable=not progress):
-        result = run_one(RunKey(setting, seed, spec), cfg, metrics_cfg=MetricsConfig(), checkpoint=path)
+    sides = (False, True) if both_sides else (cfg.mirror,)
+    # environment-major: one course build each
+    jobs = [(it, path, spec, mirror) for spec in envs for mirror in sides for it, path in checkpoints]
+    for it, path, spec, mirror in tqdm(jobs, desc="select", unit="run", disable=not progress):
+        key = RunKey(setting, seed, spec)
+        result = run_one(key, replace(cfg, mirror=mirror), metrics_cfg=MetricsConfig(), checkpoint=path)
         s = result.summary
         rows.append(
             {
                 "iteration": it,
-                "env": spec.name,
+                "env": spec.name + (MIRRORED if mirror else ""),
                 "success_rate": s["success"],
                 "fall_rate": s["fell"],
                 "in_pit_rate": s["in_pit"],
@@ -135,6 +147,7 @@ def main(
     loco_policy: str | None = None,
     episode_s: float = 18.0,
     last: int | None = None,
+    both_sides: bool = False,
 ) -> int:
     try:
         if robots < 1 or every < 1 or episode_s <= 0:
@@ -147,7 +160,7 @@ def main(
         cfg = EvalConfig(num_robots=robots, episode_s=episode_s, course_seed=course_seed, loco_policy=loco_policy)
         specs = parse_test_envs(envs)
         out_dir = claim_dir(out) if out is not None else new_results_dir("results", prefix="select_")
-        rows = validation_rows(checkpoints, setting.lower(), seed, specs, cfg)
+        rows = validation_rows(checkpoints, setting.lower(), seed, specs, cfg, both_sides=both_sides)
     except (ValueError, FileNotFoundError, FileExistsError) as err:
         raise SystemExit(f"resnav eval select: {err}") from None
     with open(out_dir / "selection.csv", "w", newline="") as f:
