@@ -81,7 +81,8 @@ class LatentPPO(PPO):
     ) -> None:
         super().process_env_step(obs, rewards, dones, extras)
         if self._mirrored_hidden is not None:
-            for state in self._mirrored_hidden:
+            states = self._mirrored_hidden
+            for state in states if isinstance(states, tuple) else (states,):  # LSTM (h, c) or GRU h
                 state[..., dones == 1, :] = 0.0
 
     @torch.no_grad()
@@ -183,7 +184,7 @@ class LatentPPO(PPO):
 
         hidden = batch.hidden_states
         if self.actor.is_recurrent:
-            actor_hidden = tuple(torch.cat([h, m], dim=1) for h, m in zip(hidden[0], hidden[1], strict=True))
+            actor_hidden = _cat_hidden(hidden[0], hidden[1])
             masks = torch.cat([batch.masks, batch.masks], dim=1)
         else:
             actor_hidden, masks = hidden[0], batch.masks
@@ -219,6 +220,13 @@ class LatentPPO(PPO):
                 self.learning_rate = lr.item()
         for group in self.optimizer.param_groups:
             group["lr"] = self.learning_rate
+
+
+def _cat_hidden(own: HiddenState, mirrored: HiddenState) -> HiddenState:
+    """Two batches of recurrent states side by side ([layers, B, H] each; an LSTM's h and c alike)."""
+    if isinstance(own, torch.Tensor):
+        return torch.cat([own, mirrored], dim=1)
+    return tuple(torch.cat([h, m], dim=1) for h, m in zip(own, mirrored, strict=True))
 
 
 def _resolve_mirror(symmetry_cfg: dict | None, critic: MLPModel):
