@@ -146,11 +146,11 @@ class LatentPPO(PPO):
         original = batch.actions.shape[sample_dim]
         if self.mirror is not None:
             batch = self._with_mirrored_samples(batch, sample_dim)
-        critic_hidden = None if self.mirror is not None else batch.hidden_states[1]
         self.actor(batch.observations, masks=batch.masks, hidden_state=batch.hidden_states[0], stochastic_output=True)
         log_prob = self.actor.get_output_log_prob(batch.actions)
-        values = self.critic(batch.observations, masks=batch.masks, hidden_state=critic_hidden)
+        values = self.critic(batch.observations, masks=batch.masks, hidden_state=batch.hidden_states[1])
         entropy = self.actor.output_entropy
+        # the learning rate follows the KL on the rollout's own samples (a view: no copy)
         own_params = tuple(p.narrow(sample_dim, 0, original) for p in self.actor.output_distribution_params)
         self._adapt_learning_rate(batch.old_distribution_params, own_params)
 
