@@ -1,14 +1,16 @@
 """How lethal is a blind misstep on the pit course? Walk straight at the target at a fixed speed.
 
     .venv/bin/python diagnostics/straight_walk_in.py [--speeds 0.3,0.5,0.8] [--envs Pits-0] [--course-seed 1]
-        [--pit-depth 0.15,0.3]
+        [--pit-depth 0.15,0.3] [--noslip-iterations 3,0]
 
 A navigator that ignores everything but the target walks each robot straight into its lane's
 first pit (it lies across the straight line) at ``speed``, with the shipped (or ``--loco-policy``)
 locomotion policy. Prints success, fall, in-pit and misstep rates per speed, and the fall share by
 the size of the first pit (quartiles of its circumscribed radius). ``--pit-depth`` redraws the
 course's pit depths in that range (same seed and draws): how deep a pit has to be to trap a blind
-walker. Not a test and not part of Table I.
+walker. ``--noslip-iterations`` repeats each speed with those MuJoCo noslip iterations (3: the
+navigation env's physics; 0: the physics the locomotion policy was trained on). Not a test and
+not part of Table I.
 """
 
 from __future__ import annotations
@@ -56,6 +58,7 @@ def main() -> None:
     parser.add_argument("--robots", type=int, default=100)
     parser.add_argument("--pit-depth", default=None, help="[m] low,high: pit depths other than the course's")
     parser.add_argument("--loco-policy", type=Path, default=None, help="TorchScript policy (default: shipped)")
+    parser.add_argument("--noslip-iterations", default=None, help="comma-separated (default: the env's)")
     args = parser.parse_args()
     cfg = EvalConfig(num_robots=args.robots, course_seed=args.course_seed)
     ours = find_checkpoint("ours", 0).parent
@@ -67,15 +70,19 @@ def main() -> None:
             course = build_course(CourseConfig(kind=spec.kind, num_lanes=cfg.lanes, seed=cfg.course_seed, pits=pits))
         first_pit = [course.lane_feature_ids(lane)[0] for lane in range(args.robots)]
         radius = np.array([course.terrain.features[f - 1].shape.radius for f in first_pit])
-        for speed in (float(v) for v in args.speeds.split(",")):
+        noslips = [None] if args.noslip_iterations is None else [int(v) for v in args.noslip_iterations.split(",")]
+        for speed, noslip in itertools.product((float(v) for v in args.speeds.split(",")), noslips):
             env_cfg = course_env_cfg(env_config("ours", ours), spec, 0, cfg)
             if args.loco_policy is not None:
                 env_cfg = replace(env_cfg, loco_policy=str(args.loco_policy))
+            if noslip is not None:
+                env_cfg = replace(env_cfg, physics=replace(env_cfg.physics, noslip_iterations=noslip))
             torch.manual_seed(0)
             traj = run_episode(CourseEnv(course, env_cfg), StraightAtTarget(speed), planner_map=False)
             s = summarize(robot_metrics(traj))
             rates = ", ".join(f"{k} {100 * s[k]:.0f} %" for k in ("success", "fell", "in_pit", "misstep"))
-            print(f"{spec.name} at {speed} m/s: {rates}", flush=True)
+            physics = "" if noslip is None else f", noslip iterations {noslip}"
+            print(f"{spec.name} at {speed} m/s{physics}: {rates}", flush=True)
             fell = first_fall(traj) != NEVER
             edges = np.quantile(radius, [0, 0.25, 0.5, 0.75, 1])
             for low, high in itertools.pairwise(edges):
