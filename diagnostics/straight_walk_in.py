@@ -62,6 +62,8 @@ def main() -> None:
     args = parser.parse_args()
     cfg = EvalConfig(num_robots=args.robots, course_seed=args.course_seed)
     ours = find_checkpoint("ours", 0).parent
+    speeds = [float(v) for v in args.speeds.split(",")]
+    noslips = [None] if args.noslip_iterations is None else [int(v) for v in args.noslip_iterations.split(",")]
     for spec in parse_test_envs(args.envs):
         course = load_course(spec.kind, cfg.lanes, cfg.course_seed)
         if args.pit_depth is not None:
@@ -70,8 +72,7 @@ def main() -> None:
             course = build_course(CourseConfig(kind=spec.kind, num_lanes=cfg.lanes, seed=cfg.course_seed, pits=pits))
         first_pit = [course.lane_feature_ids(lane)[0] for lane in range(args.robots)]
         radius = np.array([course.terrain.features[f - 1].shape.radius for f in first_pit])
-        noslips = [None] if args.noslip_iterations is None else [int(v) for v in args.noslip_iterations.split(",")]
-        for speed, noslip in itertools.product((float(v) for v in args.speeds.split(",")), noslips):
+        for speed, noslip in itertools.product(speeds, noslips):
             env_cfg = course_env_cfg(env_config("ours", ours), spec, 0, cfg)
             if args.loco_policy is not None:
                 env_cfg = replace(env_cfg, loco_policy=str(args.loco_policy))
