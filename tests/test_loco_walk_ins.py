@@ -319,3 +319,48 @@ def test_a_fall_that_also_leaves_the_terrain_is_a_fall():
     assert (rew.fall(env) * env.step_dt).tolist() == [1.0, 1.0, 0.0, 0.0]
     env.termination_reasons = {}
     assert not term.fell(env).any(), "no termination terms: nobody fell"
+
+
+def anchored_env(episode_s: float) -> LocomotionEnv:
+    """The ``anchored_back_out`` preset's env on the small pit terrain, every pit-tile reset a walk-in."""
+    cfg, _ = get_preset("loco", "anchored_back_out")
+    cfg = replace(
+        cfg,
+        num_envs=16,
+        terrain=small_pit_terrain(cfg.terrain),
+        fixed_level=LEVEL,
+        max_init_level=LEVEL,
+        pit_starts=replace(cfg.pit_starts, share=0.0),
+        pit_walk_ins=replace(cfg.pit_walk_ins, share=1.0, hold_s=HOLD_S, back_out_s=HOLD_S, episode_s=episode_s),
+        push_velocity=0.0,
+        nthread=2,
+    )
+    return LocomotionEnv(cfg, verbose=False)
+
+
+def test_the_anchor_group_frees_walk_ins_and_feet_in_pits_and_walk_in_episodes_time_out():
+    episode_s = 0.2
+    env = anchored_env(episode_s)
+    walk = env.started_walk_in.clone()
+    assert walk.any() and (~walk).any()
+    obs = env.get_observations()
+    assert set(obs.keys()) == {"actor", "critic", "anchor"} and obs["actor"].shape[1] == 256, "the actor sees no more"
+    assert torch.equal(obs["anchor"][:, 0], (~walk).float()), "walk-ins are left free, plain walking is anchored"
+    with torch.inference_mode():
+        env.state.foot_pos_w[0, 2, 2] -= 0.5  # sink one foot of a plain walker half a metre below its ground
+        env.started_walk_in[0] = False
+        assert float(env.get_observations()["anchor"][0, 0]) == 0.0, "a foot hanging in a pit is left free"
+    env = anchored_env(episode_s)
+    walk = env.started_walk_in.clone()
+    steps = round(episode_s / env.step_dt)
+    zeros = torch.zeros(env.num_envs, env.num_actions)
+    with torch.inference_mode():
+        for _ in range(steps - 1):
+            _, _, dones, extras = env.step(zeros)
+            assert not (dones & walk & extras["time_outs"]).any()
+        _, _, dones, extras = env.step(zeros)
+    ended = walk & (env.episode_length_buf == 0)
+    assert ended.any() and extras["time_outs"][ended].all(), "walk-ins time out after episode_s"
+    assert not extras["time_outs"][~walk].any(), "plain episodes keep their 20 s"
+    with pytest.raises(ValueError, match=r"PitWalkInCfg\.episode_s must be > 0 or None, got 0"):
+        PitWalkInCfg(episode_s=0.0)

@@ -118,6 +118,9 @@ class LocomotionEnvCfg:
     reset_base_velocity: float = 0.5
     pit_starts: PitStartCfg = field(default_factory=PitStartCfg)  # recovery-state initialisation (off: share 0)
     pit_walk_ins: PitWalkInCfg = field(default_factory=PitWalkInCfg)  # walk into an unseen pit (off: share 0)
+    # Observation groups besides "actor" and "critic", noise-free, stored with the rollout for the
+    # algorithm (e.g. "anchor" for ``resnav.rl.anchored_ppo.AnchoredPPO``); no model reads them.
+    extra_obs: dict[str, dict[str, ObsTerm]] = field(default_factory=dict)
     nthread: int | None = None
 
 
@@ -175,6 +178,8 @@ class LocomotionEnv(VecEnv):
         self.walk_in_steps_left = torch.zeros(self.num_envs, dtype=torch.long, device=self.device)
         self.back_out_speed = torch.zeros(self.num_envs, device=self.device)
         self.back_out_steps_left = torch.zeros(self.num_envs, dtype=torch.long, device=self.device)
+        episode_s = cfg.pit_walk_ins.episode_s
+        self.walk_in_max_steps = None if episode_s is None else math.ceil(episode_s / self.step_dt)
 
         # Buffers read by the MDP terms.
         self.default_joint_pos = torch.tensor(DEFAULT_JOINT_POS, dtype=torch.float32, device=self.device)
@@ -194,6 +199,10 @@ class LocomotionEnv(VecEnv):
         # Managers (built on a valid state, so term dimensions can be probed).
         self.actor_obs = ObservationGroup("actor", cfg.actor_obs, self)
         self.critic_obs = ObservationGroup("critic", cfg.critic_obs, self, add_noise=False)
+        reserved = {"actor", "critic"} & set(cfg.extra_obs)
+        if reserved:
+            raise ValueError(f"LocomotionEnvCfg.extra_obs: group names {sorted(reserved)} are taken")
+        self.extra_obs = {k: ObservationGroup(k, terms, self, add_noise=False) for k, terms in cfg.extra_obs.items()}
         self.rewards = RewardManager(cfg.rewards, self, self.step_dt, cfg.clip_negative_reward)
         self.extras: dict = {"log": {}}
         if verbose:
@@ -209,8 +218,10 @@ class LocomotionEnv(VecEnv):
         return self.scan.heights.sample_base(xy)
 
     def get_observations(self) -> TensorDict:
+        groups = {"actor": self.actor_obs.compute(self), "critic": self.critic_obs.compute(self)}
+        groups.update({k: group.compute(self) for k, group in self.extra_obs.items()})
         return TensorDict(
-            {"actor": self.actor_obs.compute(self), "critic": self.critic_obs.compute(self)},
+            groups,
             batch_size=[self.num_envs],
             device=self.device,
         )
@@ -229,6 +240,8 @@ class LocomotionEnv(VecEnv):
 
         self.termination_reasons, self.terminated = evaluate_terminations(self.cfg.terminations, self)
         time_outs = self.episode_length_buf >= self.max_episode_length
+        if self.walk_in_max_steps is not None:
+            time_outs |= self.started_walk_in & (self.episode_length_buf >= self.walk_in_max_steps)
         rewards = self.rewards.compute(self)
         dones = self.terminated | time_outs
         self.extras = {"time_outs": time_outs, "log": {}}
@@ -304,8 +317,8 @@ class LocomotionEnv(VecEnv):
         self.prev_actions[env_ids] = 0.0
         self.push_timer[env_ids] = self.cfg.push_interval_s
         if hasattr(self, "actor_obs"):
-            self.actor_obs.reset(env_ids)
-            self.critic_obs.reset(env_ids)
+            for group in (self.actor_obs, self.critic_obs, *self.extra_obs.values()):
+                group.reset(env_ids)
 
     def _face_walk_in_pit(
         self, env_ids: torch.Tensor, spawn: torch.Tensor, pit: torch.Tensor, walk_in: torch.Tensor

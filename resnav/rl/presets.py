@@ -6,8 +6,8 @@ from collections.abc import Callable
 from dataclasses import replace
 
 from resnav.envs.locomotion import LocomotionEnvCfg, default_terminations
-from resnav.envs.managers import DoneTerm, RewTerm
-from resnav.envs.mdp import pits
+from resnav.envs.managers import DoneTerm, ObsTerm, RewTerm
+from resnav.envs.mdp import anchor, pits
 from resnav.envs.mdp import rewards as rew
 from resnav.envs.mdp import terminations as term
 from resnav.envs.mdp.commands import VelocityCommandCfg
@@ -170,6 +170,28 @@ def loco_climb_out() -> tuple[LocomotionEnvCfg, dict]:
     )
     rewards = {**env.rewards, "foot_lift": RewTerm(pits.FootLiftProgress, 4.0, after_clip=True)}
     return replace(env, pit_walk_ins=walk_ins, rewards=rewards), train
+
+
+SHIPPED_LOCO_CHECKPOINT = "checkpoints/locomotion/model.pt"
+
+
+def loco_anchored_back_out(reference: str = SHIPPED_LOCO_CHECKPOINT) -> tuple[LocomotionEnvCfg, dict]:
+    """``back_out`` anchored to the shipped policy (a fine-tune of it): the walk-ins are practised
+    as in ``back_out``, while ``AnchoredPPO`` holds every other step (``anchor.ordinary_step``) to
+    what ``reference`` does there, so that a navigation policy trained on ``reference`` still finds
+    the locomotion policy it knows everywhere but at an unseen pit.
+
+    Walk-in episodes end after 5 s (2 s toward the pit, 2.5 s backing away) and make up 80 % of the
+    pit-tile resets that do not start on a rim: about 25 misstep episodes per iteration at 1024 envs,
+    against about 5 in ``back_out``, whose 20 s walk-in episodes walk on for 15 s after the back-out.
+    """
+    env, train = loco_back_out()
+    walk_ins = replace(env.pit_walk_ins, share=0.8, hold_s=2.0, back_out_s=2.5, episode_s=5.0)
+    env = replace(env, pit_walk_ins=walk_ins, extra_obs={"anchor": {"ordinary": ObsTerm(anchor.ordinary_step)}})
+    train["algorithm"] = ppo_algorithm_cfg(
+        "resnav.rl.anchored_ppo:AnchoredPPO", anchor_checkpoint=reference, anchor_coef=1.0
+    )
+    return env, train
 
 
 def loco_tiny() -> tuple[LocomotionEnvCfg, dict]:
@@ -350,6 +372,7 @@ PRESETS: dict[str, dict[str, Callable[[], tuple[object, dict]]]] = {
         "walk_in_shallow": loco_walk_in_shallow,
         "back_out": loco_back_out,
         "climb_out": loco_climb_out,
+        "anchored_back_out": loco_anchored_back_out,
         "tiny": loco_tiny,
     },
     "nav": {

@@ -42,12 +42,17 @@ class PitWalkInCfg:
     yaw_noise: float = 0.3  # [rad] start yaw about facing the pit's centre
     back_out_s: float = 0.0  # after hold_s the command points away from the pit this long (0: off)
     back_out_speed: tuple[float, float] = (0.3, 0.8)  # [m/s] planar command away from the pit's centre
+    # A walk-in episode times out after this long (None: the env's episode length), so that the
+    # resets, and with them the misteps practised, come more often than once per 20 s episode.
+    episode_s: float | None = None
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.share <= 1.0:
             raise ValueError(f"PitWalkInCfg.share must be in [0, 1], got {self.share}")
         if not 0.0 <= self.distance[0] < self.distance[1]:
             raise ValueError(f"PitWalkInCfg.distance must be (near, far) with 0 <= near < far, got {self.distance}")
+        if self.episode_s is not None and self.episode_s <= 0.0:
+            raise ValueError(f"PitWalkInCfg.episode_s must be > 0 or None, got {self.episode_s}")
         if self.back_out_s < 0.0:
             raise ValueError(f"PitWalkInCfg.back_out_s must be >= 0, got {self.back_out_s}")
         if not 0.0 < self.back_out_speed[0] <= self.back_out_speed[1]:
