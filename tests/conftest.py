@@ -11,6 +11,16 @@ from resnav.sim import MujocoCpuBackend, build_world
 from resnav.sim.standing import standing_joint_targets
 
 
+@pytest.fixture(scope="module")
+def one_torch_thread():
+    """Tiny networks: torch's intra-op threads only fight the sim for the cores (12 s -> 0.4 s in
+    ``test_nav_latent``). Use with ``pytestmark = pytest.mark.usefixtures("one_torch_thread")``."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
+
+
 @pytest.fixture(scope="session")
 def flat_model() -> mujoco.MjModel:
     return build_world()

@@ -14,12 +14,7 @@ N, T, OBS, ACT = 8, 6, 5, 3
 OBS_GROUPS = {"actor": ["actor"], "critic": ["critic"]}
 
 
-@pytest.fixture(autouse=True, scope="module")
-def one_torch_thread():
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
+pytestmark = pytest.mark.usefixtures("one_torch_thread")
 
 
 def observations(anchored: torch.Tensor, seed: int = 0) -> TensorDict:

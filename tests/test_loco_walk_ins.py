@@ -223,9 +223,9 @@ def test_the_back_out_preset_backs_walk_ins_out_and_charges_a_hanging_foot_after
     assert "foot_in_pit" not in get_preset("loco", "walk_in_shallow")[0].rewards
 
 
-def climb_out_env() -> LocomotionEnv:
-    """The ``climb_out`` preset's starts on the small pit terrain, every pit-tile reset a climb-out."""
-    cfg, _ = get_preset("loco", "climb_out")
+def pit_tile_env(preset: str, **walk_in_overrides) -> LocomotionEnv:
+    """A walk-in preset's env on the small pit terrain at its top row, every pit-tile reset a walk-in."""
+    cfg, _ = get_preset("loco", preset)
     cfg = replace(
         cfg,
         num_envs=16,
@@ -233,11 +233,16 @@ def climb_out_env() -> LocomotionEnv:
         fixed_level=LEVEL,
         max_init_level=LEVEL,
         pit_starts=replace(cfg.pit_starts, share=0.0),
-        pit_walk_ins=replace(cfg.pit_walk_ins, share=1.0),
+        pit_walk_ins=replace(cfg.pit_walk_ins, share=1.0, **walk_in_overrides),
         push_velocity=0.0,
         nthread=2,
     )
     return LocomotionEnv(cfg, verbose=False)
+
+
+def climb_out_env() -> LocomotionEnv:
+    """The ``climb_out`` preset's starts on the small pit terrain, every pit-tile reset a climb-out."""
+    return pit_tile_env("climb_out")
 
 
 def test_climb_out_starts_drop_the_front_feet_into_the_pit_and_then_back_away():
@@ -323,19 +328,7 @@ def test_a_fall_that_also_leaves_the_terrain_is_a_fall():
 
 def anchored_env(episode_s: float) -> LocomotionEnv:
     """The ``anchored_back_out`` preset's env on the small pit terrain, every pit-tile reset a walk-in."""
-    cfg, _ = get_preset("loco", "anchored_back_out")
-    cfg = replace(
-        cfg,
-        num_envs=16,
-        terrain=small_pit_terrain(cfg.terrain),
-        fixed_level=LEVEL,
-        max_init_level=LEVEL,
-        pit_starts=replace(cfg.pit_starts, share=0.0),
-        pit_walk_ins=replace(cfg.pit_walk_ins, share=1.0, hold_s=HOLD_S, back_out_s=HOLD_S, episode_s=episode_s),
-        push_velocity=0.0,
-        nthread=2,
-    )
-    return LocomotionEnv(cfg, verbose=False)
+    return pit_tile_env("anchored_back_out", hold_s=HOLD_S, back_out_s=HOLD_S, episode_s=episode_s)
 
 
 def test_the_anchor_group_frees_walk_ins_and_feet_in_pits_and_walk_in_episodes_time_out():

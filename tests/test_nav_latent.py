@@ -17,13 +17,7 @@ GROUPS = {"scan": 6, "proprio": 5, "map": 8, "nav": 3, "priv_proprio": 4, "ext_f
 OBS_GROUPS = {"actor": ["scan", "proprio", "map", "nav"], "critic": ["priv_proprio", "ext_force", "priv_map", "nav"]}
 
 
-@pytest.fixture(autouse=True, scope="module")
-def one_torch_thread():
-    """Tiny networks: torch's intra-op threads only fight the sim for the cores (12 s -> 0.4 s here)."""
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
+pytestmark = pytest.mark.usefixtures("one_torch_thread")
 
 
 def observations(step: int) -> TensorDict:
