@@ -12,6 +12,8 @@ action, ``mu_ref`` the reference's (its own observation normaliser included, fro
 ``w_t`` the observation group ``anchor_group`` (``resnav.envs.mdp.anchor.ordinary_step``: 1 on
 plain walking, 0 at a pit). A separate phase, as phasic policy gradient runs its auxiliary
 phase, leaves upstream's update untouched; pinned to rsl-rl-lib 5.5.1 like ``LatentPPO``.
+Adam normalises the step size, so ``anchor_coef`` changes little; more gradient steps
+(``anchor_mini_batches``) make the anchor stronger.
 """
 
 from __future__ import annotations

@@ -43,7 +43,7 @@ class PitWalkInCfg:
     back_out_s: float = 0.0  # after hold_s the command points away from the pit this long (0: off)
     back_out_speed: tuple[float, float] = (0.3, 0.8)  # [m/s] planar command away from the pit's centre
     # A walk-in episode times out after this long (None: the env's episode length), so that the
-    # resets, and with them the misteps practised, come more often than once per 20 s episode.
+    # resets, and with them the missteps practised, come more often than once per 20 s episode.
     episode_s: float | None = None
 
     def __post_init__(self) -> None:
