@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import replace
 
+from resnav.envs.loco_controller import SHIPPED_POLICY_DIR
 from resnav.envs.locomotion import LocomotionEnvCfg, default_terminations
 from resnav.envs.managers import DoneTerm, ObsTerm, RewTerm
 from resnav.envs.mdp import anchor, pits
@@ -172,10 +173,7 @@ def loco_climb_out() -> tuple[LocomotionEnvCfg, dict]:
     return replace(env, pit_walk_ins=walk_ins, rewards=rewards), train
 
 
-SHIPPED_LOCO_CHECKPOINT = "checkpoints/locomotion/model.pt"
-
-
-def loco_anchored_back_out(reference: str = SHIPPED_LOCO_CHECKPOINT) -> tuple[LocomotionEnvCfg, dict]:
+def loco_anchored_back_out(reference: str = str(SHIPPED_POLICY_DIR / "model.pt")) -> tuple[LocomotionEnvCfg, dict]:
     """``back_out`` anchored to the shipped policy (a fine-tune of it): the walk-ins are practised
     as in ``back_out``, while ``AnchoredPPO`` holds every other step (``anchor.ordinary_step``) to
     what ``reference`` does there, so that a navigation policy trained on ``reference`` still finds
