@@ -9,6 +9,7 @@ from rsl_rl.storage import RolloutStorage
 from tensordict import TensorDict
 
 from resnav.rl.anchored_ppo import AnchoredPPO
+from resnav.rl.presets import get_preset
 
 N, T, OBS, ACT = 8, 6, 5, 3
 OBS_GROUPS = {"actor": ["actor"], "critic": ["critic"]}
@@ -66,6 +67,26 @@ def test_anchor_phase_pulls_the_actor_to_the_reference_on_anchored_steps(tmp_pat
     reference = {k: v.clone() for k, v in alg.reference.state_dict().items()}
     alg.anchor_phase()
     assert all(torch.equal(v, alg.reference.state_dict()[k]) for k, v in reference.items()), "the reference is frozen"
+
+
+def test_more_anchor_mini_batches_pull_harder_in_one_phase(tmp_path):
+    anchored = (torch.arange(N) < N // 2).float()[:, None]
+    rows = torch.arange(N // 2)
+    gain = {}
+    for steps in (1, 8):
+        alg = build(tmp_path, anchored, anchor_mini_batches=steps)
+        before = distance_to_reference(alg, rows)
+        alg.anchor_phase()
+        gain[steps] = before - distance_to_reference(alg, rows)
+    # Adam's steps have about the same size whatever the loss scale: eight of them go about eight times as far.
+    assert gain[8] > 3 * gain[1] > 0, f"one phase of 1 / 8 steps closes {gain[1]:.4f} / {gain[8]:.4f}"
+
+
+def test_the_firm_preset_only_takes_more_anchor_steps():
+    _, train = get_preset("loco", "anchored_back_out")
+    _, firm = get_preset("loco", "anchored_back_out_firm")
+    assert firm["algorithm"] == {**train["algorithm"], "anchor_mini_batches": 16}
+    assert train["algorithm"]["anchor_mini_batches"] == 4
 
 
 def test_anchor_phase_leaves_the_actor_alone_without_anchored_steps(tmp_path):

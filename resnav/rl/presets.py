@@ -173,7 +173,9 @@ def loco_climb_out() -> tuple[LocomotionEnvCfg, dict]:
     return replace(env, pit_walk_ins=walk_ins, rewards=rewards), train
 
 
-def loco_anchored_back_out(reference: str = str(SHIPPED_POLICY_DIR / "model.pt")) -> tuple[LocomotionEnvCfg, dict]:
+def loco_anchored_back_out(
+    reference: str = str(SHIPPED_POLICY_DIR / "model.pt"), anchor_mini_batches: int = 4
+) -> tuple[LocomotionEnvCfg, dict]:
     """``back_out`` anchored to the shipped policy (a fine-tune of it): the walk-ins are practised
     as in ``back_out``, while ``AnchoredPPO`` holds every other step (``anchor.ordinary_step``) to
     what ``reference`` does there, so that a navigation policy trained on ``reference`` still finds
@@ -187,9 +189,20 @@ def loco_anchored_back_out(reference: str = str(SHIPPED_POLICY_DIR / "model.pt")
     walk_ins = replace(env.pit_walk_ins, share=0.8, hold_s=2.0, back_out_s=2.5, episode_s=5.0)
     env = replace(env, pit_walk_ins=walk_ins, extra_obs={"anchor": {"ordinary": ObsTerm(anchor.ordinary_step)}})
     train["algorithm"] = ppo_algorithm_cfg(
-        "resnav.rl.anchored_ppo:AnchoredPPO", anchor_checkpoint=reference, anchor_coef=1.0
+        "resnav.rl.anchored_ppo:AnchoredPPO",
+        anchor_checkpoint=reference,
+        anchor_coef=1.0,
+        anchor_mini_batches=anchor_mini_batches,
     )
     return env, train
+
+
+def loco_anchored_back_out_firm() -> tuple[LocomotionEnvCfg, dict]:
+    """``anchored_back_out`` with four times the anchor's gradient steps (16 per update against
+    PPO's 20; a fine-tune of an ``anchored_back_out`` run): its first run let the anchor loss creep
+    from 0.003 to 0.027 over 240 iterations, and the navigation policy lost obstacle success as it
+    did. The pass still reads each anchored step once, so it costs about what the weaker one does."""
+    return loco_anchored_back_out(anchor_mini_batches=16)
 
 
 def loco_tiny() -> tuple[LocomotionEnvCfg, dict]:
@@ -371,6 +384,7 @@ PRESETS: dict[str, dict[str, Callable[[], tuple[object, dict]]]] = {
         "back_out": loco_back_out,
         "climb_out": loco_climb_out,
         "anchored_back_out": loco_anchored_back_out,
+        "anchored_back_out_firm": loco_anchored_back_out_firm,
         "tiny": loco_tiny,
     },
     "nav": {
