@@ -124,6 +124,29 @@ def test_heading_commands_steer_toward_the_heading_and_standing_envs_stand():
     assert torch.allclose(cmd.value[moving, 2], expected[moving], atol=1e-5)
 
 
+def test_slow_share_asks_for_creeps_above_the_deadband_in_every_direction():
+    def planar_speeds(**kwargs) -> torch.Tensor:
+        """Planar commands of 4000 fresh resamples."""
+        cmd = VelocityCommand(VelocityCommandCfg(standing_share=0.0, **kwargs), 4000, torch.device("cpu"), gen)
+        cmd.resample(torch.arange(4000))
+        return cmd.value[:, :2]
+
+    gen = torch.Generator().manual_seed(0)
+    uniform, slow = planar_speeds(), planar_speeds(slow_share=0.5)
+    creep_share = {}
+    for name, planar in (("uniform", uniform), ("slow", slow)):
+        speed = planar.norm(dim=1)
+        assert speed[speed > 0].min() >= 0.2, "nothing below the deadband but zero"
+        creep_share[name] = float(((speed >= 0.2) & (speed <= 0.45)).float().mean())
+    assert creep_share["uniform"] < 0.15 and creep_share["slow"] > 0.5, creep_share
+    angles = torch.atan2(slow[:, 1], slow[:, 0])
+    assert np.histogram(angles.numpy(), bins=4, range=(-math.pi, math.pi))[0].min() > 700
+    with pytest.raises(ValueError, match="slow_share"):
+        VelocityCommandCfg(slow_share=1.5)
+    with pytest.raises(ValueError, match="slow_speed_max"):
+        VelocityCommandCfg(slow_speed_max=0.1)
+
+
 def test_curriculum_promotes_walkers_and_demotes_idlers():
     gen = torch.Generator().manual_seed(0)
     cur = TerrainCurriculum(3, num_levels=5, num_types=2, tile_size=8.0, max_init_level=0, generator=gen, device="cpu")

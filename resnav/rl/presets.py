@@ -205,6 +205,15 @@ def loco_anchored_back_out_firm() -> tuple[LocomotionEnvCfg, dict]:
     return loco_anchored_back_out(anchor_mini_batches=16)
 
 
+def loco_anchored_back_out_slow() -> tuple[LocomotionEnvCfg, dict]:
+    """``anchored_back_out`` with 30 % of the commands slow (0.2-0.45 m/s, any direction; a
+    fine-tune of an ``anchored_back_out`` run). Its iteration 1720 walks 0.03 m/s when told 0.25
+    (1499: 0.17), so Ours, commanding a creep near its target, stands 0.5-0.7 m away from it at the
+    end in 14 % of the Pits-50 runs (1499: 5 %)."""
+    env, train = loco_anchored_back_out()
+    return replace(env, commands=replace(env.commands, slow_share=0.3)), train
+
+
 def loco_tiny() -> tuple[LocomotionEnvCfg, dict]:
     """A few envs and iterations: smoke tests and CI."""
     env, train = loco_rough()
@@ -385,6 +394,7 @@ PRESETS: dict[str, dict[str, Callable[[], tuple[object, dict]]]] = {
         "climb_out": loco_climb_out,
         "anchored_back_out": loco_anchored_back_out,
         "anchored_back_out_firm": loco_anchored_back_out_firm,
+        "anchored_back_out_slow": loco_anchored_back_out_slow,
         "tiny": loco_tiny,
     },
     "nav": {

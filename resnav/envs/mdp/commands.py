@@ -21,6 +21,20 @@ class VelocityCommandCfg:
     standing_share: float = 0.1  # share of envs commanded to stand still
     resample_time_s: float = 10.0
     min_planar_speed: float = 0.2  # planar commands below this are zeroed
+    # Share of the (non-standing) resamples whose planar command is slow: speed uniform in
+    # [min_planar_speed, slow_speed_max], direction uniform. Uniform (vx, vy) rarely asks for the
+    # creep a navigation policy needs near its target.
+    slow_share: float = 0.0
+    slow_speed_max: float = 0.45
+
+    def __post_init__(self) -> None:
+        if not 0.0 <= self.slow_share <= 1.0:
+            raise ValueError(f"VelocityCommandCfg.slow_share must be in [0, 1], got {self.slow_share}")
+        if self.slow_speed_max < self.min_planar_speed:
+            raise ValueError(
+                f"VelocityCommandCfg.slow_speed_max ({self.slow_speed_max}) must be >= min_planar_speed "
+                f"({self.min_planar_speed})"
+            )
 
 
 class VelocityCommand:
@@ -47,6 +61,12 @@ class VelocityCommand:
         )
         small = value[:, :2].norm(dim=1) < cfg.min_planar_speed
         value[small, :2] = 0.0
+        if cfg.slow_share > 0.0:
+            slow = torch.rand(n, generator=self.gen, device=value.device) < cfg.slow_share
+            speed = self._uniform(n, (cfg.min_planar_speed, cfg.slow_speed_max))
+            direction = self._uniform(n, (-math.pi, math.pi))
+            creep = torch.stack([speed * torch.cos(direction), speed * torch.sin(direction)], dim=1)
+            value[:, :2] = torch.where(slow[:, None], creep, value[:, :2])
         standing = torch.rand(n, generator=self.gen, device=value.device) < cfg.standing_share
         value[standing] = 0.0
         heading = cfg.heading_mode & (torch.rand(n, generator=self.gen, device=value.device) < cfg.heading_share)
