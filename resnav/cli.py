@@ -71,6 +71,7 @@ def _eval_loco(args: argparse.Namespace) -> int:
         args.walk_ins,
         args.back_out,
         args.climb_outs,
+        args.creep,
     )
 
 
@@ -288,6 +289,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--climb-outs",
         action="store_true",
         help="backing out of an unseen pit from the front feet already over it (fall, stuck, out-of-pit rates)",
+    )
+    eval_loco.add_argument(
+        "--creep",
+        action="store_true",
+        help="speed reached for slow commands (0.2-0.4 m/s) held on level ground",
     )
     eval_loco.add_argument("--json", action="store_true", help="print one JSON object")
     eval_loco.set_defaults(func=_eval_loco)

@@ -2,14 +2,12 @@
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import pytest
 import torch
 
 from resnav.envs.loco_controller import SHIPPED_POLICY_DIR
-from resnav.envs.locomotion import LocomotionEnv
 from resnav.eval.loco import eval_env_cfg
+from resnav.eval.loco_creep import evaluate_creep, hold_commands
 
 POLICY = SHIPPED_POLICY_DIR / "policy.pt"
 
@@ -22,21 +20,7 @@ def policy():
 
 
 def _run(policy, command: tuple[float, float, float], seconds: float, level: int = 0, envs: int = 4):
-    cfg = eval_env_cfg(num_envs=envs, seed=1, level=level, duration_s=seconds)
-    cfg = replace(cfg, terrain=replace(cfg.terrain, num_rows=max(level + 1, 2)))
-    env = LocomotionEnv(cfg, verbose=False)
-    env.command.cfg.resample_time_s = 1e9
-    target = torch.tensor(command).repeat(envs, 1)
-    env.command.value[:] = target
-    obs = env.get_observations()
-    velocities, failed = [], torch.zeros(envs, dtype=torch.bool)
-    with torch.inference_mode():
-        for _ in range(int(seconds / env.step_dt)):
-            env.command.value[:] = target
-            obs, _, dones, extras = env.step(policy(obs["actor"]))
-            failed |= dones & ~extras["time_outs"]
-            velocities.append(torch.cat([env.state.base_lin_vel_b[:, :2], env.state.base_ang_vel_b[:, 2:]], dim=1))
-    return torch.stack(velocities), failed
+    return hold_commands(policy, torch.tensor(command).repeat(envs, 1), seconds, level=level)
 
 
 def test_stands_still_on_a_zero_command(policy):
@@ -73,3 +57,12 @@ def test_issue_criteria_one_metre_in_three_seconds_and_turning_at_one_rad_per_s(
     assert not failed.any()
     turned = velocities[:, :, 2].sum(dim=0) * dt
     assert (turned > 2.4).all(), f"turned {turned.tolist()} rad in 3 s, not 80 % of 3 rad"
+
+
+def test_creeps_when_told_to_walk_just_above_the_deadband():
+    """A navigation policy closes the last half metre to its target at 0.2-0.4 m/s: the shipped
+    policy walks those speeds (about 0.62 of them on average) instead of standing."""
+    result = evaluate_creep(POLICY)
+    assert result["fall_rate"] == 0.0
+    assert result["creep_forward_0.30"] > 0.15 and result["creep_backward_0.30"] > 0.15, result
+    assert result["creep_ratio"] > 0.45, result

@@ -308,8 +308,10 @@ def test_the_climb_out_eval_starts_over_the_hole_and_counts_a_statue_as_stuck(tm
 def test_eval_loco_takes_one_pit_scenario_at_a_time():
     from resnav.eval.loco import main
 
-    with pytest.raises(SystemExit, match="--rim-starts, --walk-ins and --climb-outs: choose one"):
+    with pytest.raises(SystemExit, match="--rim-starts, --walk-ins, --climb-outs and --creep: choose one"):
         main(walk_ins=True, climb_outs=True)
+    with pytest.raises(SystemExit, match="choose one"):
+        main(creep=True, rim_starts=True)
     with pytest.raises(SystemExit, match="--back-out: only with --walk-ins"):
         main(climb_outs=True, back_out=True)
 

@@ -105,19 +105,25 @@ def main(
     walk_ins: bool = False,
     back_out: bool = False,
     climb_outs: bool = False,
+    creep: bool = False,
 ) -> int:
     """Velocity tracking (row 5 by default) or, with ``rim_starts``, recovery from pit rims (row 6),
     commanded in a random direction or away from / toward the pit (``rim_command``), or, with
     ``walk_ins``, walking into unseen pits (row 6), and with ``back_out`` backing out of them, or,
-    with ``climb_outs``, backing out from the front feet already over an unseen pit (row 6)."""
+    with ``climb_outs``, backing out from the front feet already over an unseen pit (row 6), or,
+    with ``creep``, the speed reached for slow commands held on level ground."""
     path = Path(checkpoint) if checkpoint else SHIPPED_POLICY_DIR / "policy.pt"
     if not path.exists():
         raise SystemExit(f"no locomotion policy at {path}; train one (`resnav train loco`) or pass --checkpoint")
-    if rim_starts + walk_ins + climb_outs > 1:
-        raise SystemExit("--rim-starts, --walk-ins and --climb-outs: choose one")
+    if rim_starts + walk_ins + climb_outs + creep > 1:
+        raise SystemExit("--rim-starts, --walk-ins, --climb-outs and --creep: choose one")
     if back_out and not walk_ins:
         raise SystemExit("--back-out: only with --walk-ins")
-    if climb_outs:
+    if creep:
+        from resnav.eval.loco_creep import evaluate_creep
+
+        result = evaluate_creep(path, seed=seed)
+    elif climb_outs:
         from resnav.eval.loco_rim_starts import CLIMB_OUT_DURATION_S, climb_out_env_cfg, evaluate_walk_ins
 
         cfg = climb_out_env_cfg(num_envs, seed, 6 if level is None else level)

@@ -214,6 +214,16 @@ def loco_anchored_back_out_slow() -> tuple[LocomotionEnvCfg, dict]:
     return replace(env, commands=replace(env.commands, slow_share=0.3)), train
 
 
+def loco_anchored_back_out_creep() -> tuple[LocomotionEnvCfg, dict]:
+    """``anchored_back_out_slow`` plus a sharp planar tracking term (``track_lin_vel_xy_exp`` with
+    std 0.15 m/s, weight 1; a fine-tune of an ``anchored_back_out`` run): under legged_gym's
+    std of 0.5 m/s a robot that stands when told 0.25 m/s keeps 78 % of the tracking reward; under
+    this term it keeps 6 %."""
+    env, train = loco_anchored_back_out_slow()
+    sharp = RewTerm(rew.track_lin_vel_xy_exp, 1.0, {"std": 0.15})
+    return replace(env, rewards={**env.rewards, "track_lin_vel_xy_sharp": sharp}), train
+
+
 def loco_tiny() -> tuple[LocomotionEnvCfg, dict]:
     """A few envs and iterations: smoke tests and CI."""
     env, train = loco_rough()
@@ -395,6 +405,7 @@ PRESETS: dict[str, dict[str, Callable[[], tuple[object, dict]]]] = {
         "anchored_back_out": loco_anchored_back_out,
         "anchored_back_out_firm": loco_anchored_back_out_firm,
         "anchored_back_out_slow": loco_anchored_back_out_slow,
+        "anchored_back_out_creep": loco_anchored_back_out_creep,
         "tiny": loco_tiny,
     },
     "nav": {
