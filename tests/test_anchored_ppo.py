@@ -78,7 +78,7 @@ def test_more_anchor_mini_batches_pull_harder_in_one_phase(tmp_path):
         before = distance_to_reference(alg, rows)
         alg.anchor_phase()
         gain[steps] = before - distance_to_reference(alg, rows)
-    # Adam's steps have about the same size whatever the loss scale: eight of them go about eight times as far.
+    # Adam's steps have about the same size whatever the loss scale: eight of them go several times as far.
     assert gain[8] > 3 * gain[1] > 0, f"one phase of 1 / 8 steps closes {gain[1]:.4f} / {gain[8]:.4f}"
 
 

@@ -207,9 +207,9 @@ def loco_anchored_back_out_firm() -> tuple[LocomotionEnvCfg, dict]:
 
 def loco_anchored_back_out_slow() -> tuple[LocomotionEnvCfg, dict]:
     """``anchored_back_out`` with 30 % of the commands slow (0.2-0.45 m/s, any direction; a
-    fine-tune of an ``anchored_back_out`` run). Its iteration 1720 walks 0.03 m/s when told 0.25
-    (1499: 0.17), so Ours, commanding a creep near its target, stands 0.5-0.7 m away from it at the
-    end in 14 % of the Pits-50 runs (1499: 5 %)."""
+    fine-tune of an ``anchored_back_out`` run). Its iteration 1720 reaches 0.37 of such commands
+    on average (``resnav eval loco --creep``; 1499: 0.62), so Ours, commanding a creep near its
+    target, ends 0.5-0.75 m short of it in 14 % of the Pits-50 test runs (1499: 5 %)."""
     env, train = loco_anchored_back_out()
     return replace(env, commands=replace(env.commands, slow_share=0.3)), train
 
