@@ -122,13 +122,13 @@ def test_eval_writes_every_file_and_refuses_old_results(
         line for line in table1.splitlines() if line.startswith(("| Obstacles-50 | tiny |", "| Pits-0 | tiny |"))
     ]
     assert len(outcome_rows) == 4, "expected the tiny rows of 'All settings' and of the outcomes table"
-    for row in outcome_rows[-2:]:  # the outcomes table comes last; its five shares cover every robot
+    for row in outcome_rows[-2:]:  # the outcomes table comes last; its six shares cover every robot
         robots, reached, *cells = [c.strip() for c in row.strip("|").split("|")[2:]]
         assert robots == "3", row
         share, low, high = (float(x) for x in re.fullmatch(r"(\d+) \[(\d+), (\d+)\]", reached).groups())
         assert low <= share <= high and high > low, row  # the Wilson interval of 3 robots is wide
         *shares, unseen, misstep = (float(c) for c in [share, *cells[:-1]])
-        assert len(shares) == 5 and sum(shares) == pytest.approx(100.0, abs=1.5), row
+        assert len(shares) == 6 and sum(shares) == pytest.approx(100.0, abs=1.5), row
         assert unseen <= shares[1] + shares[2] + 0.5, row  # a part of the falls and pit stalls
         # recovered after a misstep: a share of the misstepped robots, none of whom reached without one
         assert (cells[-1] == "–") == (misstep == 0) and (cells[-1] == "–" or 0 <= float(cells[-1]) <= 100), row

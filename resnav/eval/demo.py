@@ -98,11 +98,22 @@ def write_video(path: Path, film: RunFilm, results: list[RunResult]) -> Path:
 
 def summary_table(results: list[RunResult]) -> str:
     """One line per run: success, collisions, time and how the failures ended (as in ``table1.md``)."""
-    head = ("environment", "setting", "success", "collisions", "time [s]", "fell", "in pit", "stalled", "moving")
-    lines = ["{:13s} {:8s} {:>8s} {:>11s} {:>9s} {:>6s} {:>6s} {:>7s} {:>6s}  policy".format(*head)]
+    head = (
+        "environment",
+        "setting",
+        "success",
+        "collisions",
+        "time [s]",
+        "fell",
+        "in pit",
+        "short",
+        "stalled",
+        "moving",
+    )
+    lines = ["{:13s} {:8s} {:>8s} {:>11s} {:>9s} {:>6s} {:>6s} {:>6s} {:>7s} {:>6s}  policy".format(*head)]
     for r in results:
         s, o = r.summary, outcome_shares([r])
-        ends = f"{o['fell']:5.0f}% {o['in_pit']:5.0f}% {o['stalled']:6.0f}% {o['moving']:5.0f}%"
+        ends = f"{o['fell']:5.0f}% {o['in_pit']:5.0f}% {o['short']:5.0f}% {o['stalled']:6.0f}% {o['moving']:5.0f}%"
         lines.append(
             f"{r.key.env.name:13s} {r.key.setting:8s} {100 * s['success']:7.0f}% {s['collisions']:11.1f} "
             f"{s['time']:9.1f} {ends}  {r.source}"

@@ -125,6 +125,11 @@ def stalled(traj: Trajectories, radius: float = 0.5, window_s: float = 5.0, dist
     return (extent < distance) & ~success(traj, radius) & (first_fall(traj) == NEVER)
 
 
+def final_distance(traj: Trajectories) -> np.ndarray:
+    """Float [N]: planar distance [m] from the final base position to the target."""
+    return np.linalg.norm(traj.pos[-1] - traj.target, axis=-1)
+
+
 def stuck_in_pit(traj: Trajectories, cfg: MetricsConfig) -> np.ndarray:
     """Bool [N]: stalled (per ``cfg``) with a foot more than ``cfg.pit_foot_depth`` down in a pit at the end."""
     stuck = stalled(traj, cfg.radius, cfg.stall_window_s, cfg.stall_distance)

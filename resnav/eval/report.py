@@ -23,6 +23,7 @@ import numpy as np
 
 from resnav.eval.course_env import EvalConfig, eval_course
 from resnav.eval.figures import ablation_png, trajectories_png
+from resnav.eval.metrics import final_distance
 from resnav.eval.runner import RunResult
 from resnav.eval.settings import PLANNER, SETTINGS, TABLE_SETTINGS
 from resnav.eval.stats import METRICS, SeedTable, mean_std, ours_vs_oracle, per_seed, success_interval
@@ -42,6 +43,7 @@ RUN_COLUMNS = (
 )
 ROBOT_METRICS = ("success", "collisions", "time", "fell", "stalled", "in_pit", "misstep")  # the order of both CSVs
 ROBOT_COLUMNS = ("setting", "seed", "env", "robot", "lane", *ROBOT_METRICS)
+SHORT_OF_TARGET_M = 1.0  # [m] a robot that stalls (not in a pit) this close to its target stalled short of it
 
 
 def new_results_dir(root: Path | str = "results", prefix: str = "") -> Path:
@@ -119,15 +121,19 @@ def table1_markdown(table: SeedTable, envs: Sequence[str], settings: Sequence[st
 
 def outcome_shares(results: Sequence[RunResult]) -> dict[str, float]:
     """How the robots of ``results`` ended, in % of all of them: reached, fell, stalled with a foot in a pit
-    (``in_pit``), stalled elsewhere (``stalled``), still moving."""
+    (``in_pit``), stalled short of the target (``short``: not in a pit, ending within
+    ``SHORT_OF_TARGET_M`` of it), stalled elsewhere (``stalled``), still moving."""
     m = {k: np.concatenate([r.metrics[k] for r in results]) for k in ("success", "fell", "stalled", "in_pit")}
+    near = np.concatenate([final_distance(r.traj) for r in results]) < SHORT_OF_TARGET_M
     fell = m["fell"] & ~m["success"]
     moving = ~m["success"] & ~fell & ~m["stalled"]
+    short = m["stalled"] & ~m["in_pit"] & near
     shares = {
         "reached": m["success"],
         "fell": fell,
         "in_pit": m["in_pit"],
-        "stalled": m["stalled"] & ~m["in_pit"],
+        "short": short,
+        "stalled": m["stalled"] & ~m["in_pit"] & ~short,
         "moving": moving,
     }
     return {k: 100.0 * float(v.mean()) for k, v in shares.items()}
@@ -162,7 +168,8 @@ def outcomes_markdown(results: Sequence[RunResult], envs: Sequence[str], setting
         "",
         "Failures split into falls, stalls (upright, within `stall_distance` of the final position for the last"
         " `stall_window_s`: 0.25 m and 5 s by default) with a foot stuck in a pit (more than `pit_foot_depth`,"
-        " 0.1 m, below the pit-filled ground at the end) or elsewhere, and robots still moving at the end."
+        " 0.1 m, below the pit-filled ground at the end), short of the target (ending within 1 m of it: the"
+        " locomotion policy did not creep the last stretch) or elsewhere, and robots still moving at the end."
         " The last column is the share of robots that fell or stalled in a pit within 0.6 m of a feature of"
         " their lane they could not see (`eval/failure_sites.py`). A robot misstepped if a foot went more than"
         " `pit_foot_depth` below the pit-filled ground before it reached its target; the last two columns are"
@@ -170,9 +177,10 @@ def outcomes_markdown(results: Sequence[RunResult], envs: Sequence[str], setting
         " Wilson 95 % interval over the robots (the spread a single seed has; it says nothing about other"
         " training seeds).",
         "",
-        "| Environment | Setting | Robots | Reached [95 %] | Fell | Stalled, foot in a pit | Stalled elsewhere"
-        " | Still moving | Failed at an unseen feature | Misstepped | Reached after a misstep |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| Environment | Setting | Robots | Reached [95 %] | Fell | Stalled, foot in a pit | Stalled short of the"
+        " target | Stalled elsewhere | Still moving | Failed at an unseen feature | Misstepped | Reached after a"
+        " misstep |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for env in envs:
         for s in settings:
@@ -181,7 +189,9 @@ def outcomes_markdown(results: Sequence[RunResult], envs: Sequence[str], setting
                 o, (low, high) = outcome_shares(runs), pooled_success_interval(runs)
                 robots = sum(len(r.lanes) for r in runs)
                 reached = f"{o['reached']:.0f} [{low:.0f}, {high:.0f}]"
-                cells = " | ".join([reached, *(f"{o[k]:.0f}" for k in ("fell", "in_pit", "stalled", "moving"))])
+                cells = " | ".join(
+                    [reached, *(f"{o[k]:.0f}" for k in ("fell", "in_pit", "short", "stalled", "moving"))]
+                )
                 misstep, recovered = misstep_shares(runs)
                 after = "–" if recovered is None else f"{recovered:.0f}"
                 tail = f"{unseen_failure_share(runs):.0f} | {misstep:.0f} | {after}"
