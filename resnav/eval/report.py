@@ -168,8 +168,9 @@ def outcomes_markdown(results: Sequence[RunResult], envs: Sequence[str], setting
         "",
         "Failures split into falls, stalls (upright, within `stall_distance` of the final position for the last"
         " `stall_window_s`: 0.25 m and 5 s by default) with a foot stuck in a pit (more than `pit_foot_depth`,"
-        " 0.1 m, below the pit-filled ground at the end), short of the target (ending within 1 m of it: the"
-        " locomotion policy did not creep the last stretch) or elsewhere, and robots still moving at the end."
+        " 0.1 m, below the pit-filled ground at the end), short of the target (ending within"
+        f" {SHORT_OF_TARGET_M:g} m of it, as when the locomotion policy does not creep the last stretch) or"
+        " elsewhere, and robots still moving at the end."
         " The last column is the share of robots that fell or stalled in a pit within 0.6 m of a feature of"
         " their lane they could not see (`eval/failure_sites.py`). A robot misstepped if a foot went more than"
         " `pit_foot_depth` below the pit-filled ground before it reached its target; the last two columns are"
