@@ -359,3 +359,16 @@ def test_the_anchor_group_frees_walk_ins_and_feet_in_pits_and_walk_in_episodes_t
     assert not extras["time_outs"][~walk].any(), "plain episodes keep their 20 s"
     with pytest.raises(ValueError, match=r"PitWalkInCfg\.episode_s must be > 0 or None, got 0"):
         PitWalkInCfg(episode_s=0.0)
+
+
+def test_the_held_creep_anchor_weighs_slow_commands_three_times_and_still_frees_walk_ins():
+    env = pit_tile_env("anchored_back_out_held_creep", hold_s=HOLD_S, back_out_s=HOLD_S)
+    walk = env.started_walk_in.clone()
+    assert walk.any() and (~walk).any()
+    speeds = torch.tensor([0.0, 0.3, 0.44, 0.8]).repeat(env.num_envs // 4)
+    with torch.inference_mode():
+        env.command.value[:, 0] = speeds * 0.6
+        env.command.value[:, 1] = speeds * 0.8
+        weight = env.get_observations()["anchor"][:, 0]
+    expected = torch.where((speeds > 0) & (speeds < 0.45), 3.0, 1.0) * (~walk).float()
+    assert torch.allclose(weight, expected), f"speeds {speeds.tolist()}: weights {weight.tolist()}"

@@ -30,7 +30,7 @@ def dones_at(step: int) -> torch.Tensor:
     return torch.tensor([step in (2, 6), step == 4, False, step == 0, step == 8, step == 5])
 
 
-def build(coef: float = 1.0, memory: bool = True, lr: float = 1e-3) -> LatentPPO:
+def build(coef: float = 1.0, memory: bool = True, lr: float = 1e-3, **kwargs) -> LatentPPO:
     torch.manual_seed(0)
     obs = observations(0)
     common = {"hidden_dims": [16], "obs_normalization": False}
@@ -45,7 +45,7 @@ def build(coef: float = 1.0, memory: bool = True, lr: float = 1e-3) -> LatentPPO
     critic = NavCritic(obs, OBS_GROUPS, "critic", 1, mix_dim=10, encoders={"priv_map": [8]}, **common)
     storage = RolloutStorage("rl", N, T, obs, [3], "cpu")
     return LatentPPO(actor, critic, storage, latent_loss_coef=coef, learning_rate=lr, schedule="fixed",
-                     num_learning_epochs=2, num_mini_batches=2)  # fmt: skip
+                     num_learning_epochs=2, num_mini_batches=2, **kwargs)  # fmt: skip
 
 
 def rollout(alg: LatentPPO) -> tuple[torch.Tensor, torch.Tensor]:
@@ -115,6 +115,39 @@ def test_noreg_still_logs_latent_but_does_not_train_the_head() -> None:
     assert losses["latent"] > 0
     for before, after in zip(head, alg.actor.align_head.parameters(), strict=True):
         assert torch.equal(before, after)
+
+
+def parameters(module: torch.nn.Module) -> list[torch.Tensor]:
+    return [p.detach().clone() for p in module.parameters()]
+
+
+def same(before: list[torch.Tensor], module: torch.nn.Module) -> bool:
+    return all(torch.equal(a, b) for a, b in zip(before, module.parameters(), strict=True))
+
+
+def test_critic_warmup_fits_the_value_alone_then_hands_over_to_ppo() -> None:
+    alg = build(lr=1e-3, critic_warmup_updates=2, critic_warmup_lr=3e-3)
+    actor, critic = parameters(alg.actor), parameters(alg.critic)
+    value_losses = []
+    for _ in range(2):
+        rollout(alg)
+        value_losses.append(alg.update()["value"])
+        assert alg.learning_rate == 1e-3 and all(g["lr"] == 1e-3 for g in alg.optimizer.param_groups)
+    assert same(actor, alg.actor), "the actor is held during the warm-up"
+    assert not same(critic, alg.critic), "the critic is fitted during the warm-up"
+    rollout(alg)
+    alg.update()
+    assert not same(actor, alg.actor), "PPO updates the actor after the warm-up"
+    with pytest.raises(ValueError, match="critic_warmup_updates must be >= 0"):
+        build(critic_warmup_updates=-1)
+
+
+def test_a_fixed_schedule_resume_keeps_the_configured_learning_rate() -> None:
+    saved = build(lr=5e-5).save()
+    assert saved["optimizer_state_dict"]["param_groups"][0]["lr"] == 5e-5
+    alg = build(lr=2e-5)
+    alg.load(saved, None, strict=True)
+    assert alg.learning_rate == 2e-5 and all(g["lr"] == 2e-5 for g in alg.optimizer.param_groups)
 
 
 def test_exports_match_the_actor() -> None:

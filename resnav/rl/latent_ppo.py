@@ -21,6 +21,12 @@ because a mirrored trajectory needs the memory the actor would have had on the m
 observations. Here the rollout keeps that memory: each step also runs the actor's encoders and
 LSTM on the mirrored observations (no sampling), and the storage's critic hidden-state slot,
 unused by the feed-forward critic, carries it into the recurrent minibatches.
+
+Fine-tuning on a new frozen locomotion policy starts with a critic fitted to the old one.
+``critic_warmup_updates`` > 0 spends the first updates of the process on the value loss alone, at
+``critic_warmup_lr``, with the actor and the learning-rate schedule held, before PPO proper; with
+``schedule="fixed"`` a resume keeps the configured learning rate (upstream's ``load`` would take
+the checkpoint's adapted one).
 Pinned to rsl-rl-lib 5.5.1: re-check ``update`` against upstream when bumping it.
 """
 
@@ -50,6 +56,8 @@ class LatentPPO(PPO):
         storage: RolloutStorage,
         latent_loss_coef: float = 1.0,
         symmetry_cfg: dict | None = None,
+        critic_warmup_updates: int = 0,
+        critic_warmup_lr: float = 1e-4,
         **kwargs,
     ) -> None:
         for key in ("rnd_cfg", "use_mixed_precision"):
@@ -57,6 +65,11 @@ class LatentPPO(PPO):
                 raise ValueError(f"LatentPPO does not support {key!r} (got {kwargs[key]!r})")
         if latent_loss_coef < 0:
             raise ValueError(f"latent_loss_coef must be >= 0, got {latent_loss_coef}")
+        if critic_warmup_updates < 0 or critic_warmup_lr <= 0:
+            raise ValueError(
+                f"critic_warmup_updates must be >= 0 and critic_warmup_lr > 0, "
+                f"got {critic_warmup_updates} and {critic_warmup_lr}"
+            )
         if not hasattr(actor, "aligned_latent") or not hasattr(critic, "feature"):
             raise TypeError(
                 f"LatentPPO needs an actor with aligned_latent() and a critic with feature "
@@ -66,6 +79,21 @@ class LatentPPO(PPO):
         self.latent_loss_coef = latent_loss_coef
         self.mirror = _resolve_mirror(symmetry_cfg, critic)
         self._mirrored_hidden: HiddenState = None
+        self.critic_warmup_updates_left = critic_warmup_updates
+        self.critic_warmup_lr = critic_warmup_lr
+        self.configured_learning_rate = self.learning_rate
+
+    def load(self, loaded_dict: dict, load_cfg: dict | None, strict: bool) -> bool:
+        """``PPO.load``; a fixed schedule keeps the configured learning rate."""
+        resumed = super().load(loaded_dict, load_cfg, strict)
+        if self.schedule != "adaptive":
+            self._set_learning_rate(self.configured_learning_rate)
+        return resumed
+
+    def _set_learning_rate(self, learning_rate: float) -> None:
+        self.learning_rate = learning_rate
+        for group in self.optimizer.param_groups:
+            group["lr"] = learning_rate
 
     # -------------------------------------------------------------- rollout
     def act(self, obs: TensorDict) -> torch.Tensor:
@@ -103,6 +131,12 @@ class LatentPPO(PPO):
 
     def update(self) -> dict[str, float]:
         """Optimisation epochs over the stored rollout; returns the mean of each loss."""
+        warmup = self.critic_warmup_updates_left > 0
+        if warmup:
+            self.critic_warmup_updates_left -= 1
+            policy_lr = self.learning_rate
+            for group in self.optimizer.param_groups:
+                group["lr"] = self.critic_warmup_lr
         recurrent = self.actor.is_recurrent or self.critic.is_recurrent
         if recurrent:
             batches = self.storage.recurrent_mini_batch_generator(self.num_mini_batches, self.num_learning_epochs)
@@ -111,13 +145,16 @@ class LatentPPO(PPO):
         sums: dict[str, float] = defaultdict(float)
         num_updates = 0
         for batch in batches:
-            losses = self._losses(batch)
-            loss = (
-                losses["surrogate"]
-                + self.value_loss_coef * losses["value"]
-                - self.entropy_coef * losses["entropy"]
-                + self.latent_loss_coef * losses["latent"]
-            )
+            losses = self._losses(batch, adapt_lr=not warmup)
+            if warmup:  # the actor gets no gradient, so Adam leaves it as it is
+                loss = self.value_loss_coef * losses["value"]
+            else:
+                loss = (
+                    losses["surrogate"]
+                    + self.value_loss_coef * losses["value"]
+                    - self.entropy_coef * losses["entropy"]
+                    + self.latent_loss_coef * losses["latent"]
+                )
             self.optimizer.zero_grad()
             loss.backward()
             if self.is_multi_gpu:
@@ -132,12 +169,15 @@ class LatentPPO(PPO):
         obs = self.storage.observations.flatten(0, 1)
         if self.mirror is not None:  # the normalisers see both sides, as the losses do
             obs = torch.cat([obs, self.mirror.observations(obs)])
-        self.actor.update_normalization(obs)
+        if not warmup:  # a held actor keeps its normaliser too
+            self.actor.update_normalization(obs)
         self.critic.update_normalization(obs)
         self.storage.clear()
+        if warmup:
+            self._set_learning_rate(policy_lr)
         return {name: total / max(num_updates, 1) for name, total in sums.items()}
 
-    def _losses(self, batch: RolloutStorage.Batch) -> dict[str, torch.Tensor]:
+    def _losses(self, batch: RolloutStorage.Batch, adapt_lr: bool = True) -> dict[str, torch.Tensor]:
         """PPO's surrogate, value and entropy terms and the latent loss on one minibatch (adapts the lr)."""
         if self.normalize_advantage_per_mini_batch:
             with torch.no_grad():
@@ -152,7 +192,8 @@ class LatentPPO(PPO):
         entropy = self.actor.output_entropy
         # the learning rate follows the KL on the rollout's own samples (a view: no copy)
         own_params = tuple(p.narrow(sample_dim, 0, original) for p in self.actor.output_distribution_params)
-        self._adapt_learning_rate(batch.old_distribution_params, own_params)
+        if adapt_lr:
+            self._adapt_learning_rate(batch.old_distribution_params, own_params)
 
         advantages = torch.squeeze(batch.advantages)
         ratio = torch.exp(log_prob - torch.squeeze(batch.old_actions_log_prob))

@@ -174,7 +174,7 @@ def loco_climb_out() -> tuple[LocomotionEnvCfg, dict]:
 
 
 def loco_anchored_back_out(
-    reference: str = str(SHIPPED_POLICY_DIR / "model.pt"), anchor_mini_batches: int = 4
+    reference: str = str(SHIPPED_POLICY_DIR / "model.pt"), anchor_mini_batches: int = 4, slow_weight: float = 1.0
 ) -> tuple[LocomotionEnvCfg, dict]:
     """``back_out`` anchored to the shipped policy (a fine-tune of it): the walk-ins are practised
     as in ``back_out``, while ``AnchoredPPO`` holds every other step (``anchor.ordinary_step``) to
@@ -187,7 +187,8 @@ def loco_anchored_back_out(
     """
     env, train = loco_back_out()
     walk_ins = replace(env.pit_walk_ins, share=0.8, hold_s=2.0, back_out_s=2.5, episode_s=5.0)
-    env = replace(env, pit_walk_ins=walk_ins, extra_obs={"anchor": {"ordinary": ObsTerm(anchor.ordinary_step)}})
+    anchor_weight = ObsTerm(anchor.ordinary_step, {"slow_weight": slow_weight})
+    env = replace(env, pit_walk_ins=walk_ins, extra_obs={"anchor": {"ordinary": anchor_weight}})
     train["algorithm"] = ppo_algorithm_cfg(
         "resnav.rl.anchored_ppo:AnchoredPPO",
         anchor_checkpoint=reference,
@@ -222,6 +223,15 @@ def loco_anchored_back_out_creep() -> tuple[LocomotionEnvCfg, dict]:
     env, train = loco_anchored_back_out_slow()
     sharp = RewTerm(rew.track_lin_vel_xy_exp, 1.0, {"std": 0.15})
     return replace(env, rewards={**env.rewards, "track_lin_vel_xy_sharp": sharp}), train
+
+
+def loco_anchored_back_out_held_creep() -> tuple[LocomotionEnvCfg, dict]:
+    """``anchored_back_out_slow`` with the anchor weighted 3x on slow commands (nonzero, at most
+    0.45 m/s) and 16 anchor steps per update (a fine-tune of an ``anchored_back_out`` run): the
+    reference creeps (``resnav eval loco --creep``: 0.62 of the command) where the first anchored
+    run, whose anchor weighed those steps like any other, lost it (0.37)."""
+    env, train = loco_anchored_back_out(anchor_mini_batches=16, slow_weight=3.0)
+    return replace(env, commands=replace(env.commands, slow_share=0.3)), train
 
 
 def loco_tiny() -> tuple[LocomotionEnvCfg, dict]:
@@ -306,6 +316,21 @@ def nav_ours_recovery() -> tuple[NavigationEnvCfg, dict]:
     env, train = nav_ours()
     train["save_interval"] = 5
     return nav_recovery_practice(env), train
+
+
+def nav_ours_gentle() -> tuple[NavigationEnvCfg, dict]:
+    """Ours for fine-tuning onto another frozen locomotion policy (resume a trained Ours checkpoint
+    in a run folder of its own, with ``--loco-policy``): 5 critic-only updates at lr 1e-4 refit the
+    value function to the new gait, then PPO at a fixed lr of 2e-5, saving every 2 iterations.
+
+    Resuming the shipped Ours 360 with its own adaptive schedule on the anchored locomotion policy
+    lost the 0 %-visibility courses within 4-5 iterations
+    (``checkpoints/navigation/candidates/ours_on_loco_anchored/seed_0/TRAINING.md``).
+    """
+    env, train = nav_ours()
+    train["save_interval"] = 2
+    train["algorithm"].update(schedule="fixed", learning_rate=2e-5, critic_warmup_updates=5, critic_warmup_lr=1e-4)
+    return env, train
 
 
 def nav_ours_bare() -> tuple[NavigationEnvCfg, dict]:
@@ -406,11 +431,13 @@ PRESETS: dict[str, dict[str, Callable[[], tuple[object, dict]]]] = {
         "anchored_back_out_firm": loco_anchored_back_out_firm,
         "anchored_back_out_slow": loco_anchored_back_out_slow,
         "anchored_back_out_creep": loco_anchored_back_out_creep,
+        "anchored_back_out_held_creep": loco_anchored_back_out_held_creep,
         "tiny": loco_tiny,
     },
     "nav": {
         "ours": nav_ours,
         "ours_recovery": nav_ours_recovery,
+        "ours_gentle": nav_ours_gentle,
         "ours_bare": nav_ours_bare,
         "ours_bare_capped": nav_ours_bare_capped,
         "ours_bare_mirror": nav_ours_bare_mirror,
