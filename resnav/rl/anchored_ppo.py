@@ -10,8 +10,9 @@ fails on the new one (locomotion ``TRAINING.md``: every fine-tune cost Ours 10-7
 one gradient step per minibatch on ``anchor_coef * anchor``, where ``mu`` is the actor's mean
 action, ``mu_ref`` the reference's (its own observation normaliser included, frozen), and
 ``w_t`` the observation group ``anchor_group`` (``resnav.envs.mdp.anchor.ordinary_step``: 1 on
-plain walking, 0 at a pit). A separate phase, as phasic policy gradient runs its auxiliary
-phase, leaves upstream's update untouched; pinned to rsl-rl-lib 5.5.1 like ``LatentPPO``.
+plain walking, optionally more on slow commands, 0 at a pit). A separate phase, as phasic
+policy gradient runs its auxiliary phase, leaves upstream's update untouched; pinned to
+rsl-rl-lib 5.5.1 like ``LatentPPO``.
 Adam normalises the step size, so ``anchor_coef`` changes little; more gradient steps
 (``anchor_mini_batches``) make the anchor stronger.
 """

@@ -229,7 +229,9 @@ def loco_anchored_back_out_held_creep() -> tuple[LocomotionEnvCfg, dict]:
     """``anchored_back_out_slow`` with the anchor weighted 3x on slow commands (nonzero, at most
     0.45 m/s) and 16 anchor steps per update (a fine-tune of an ``anchored_back_out`` run): the
     reference creeps (``resnav eval loco --creep``: 0.62 of the command) where the first anchored
-    run, whose anchor weighed those steps like any other, lost it (0.37)."""
+    run, whose anchor weighed those steps like any other, lost it (0.37). It did not pay: 0.48-0.50
+    after 80 iterations, and Ours fell in unseen pits as on 1499 (locomotion ``TRAINING.md``, item 15).
+    """
     env, train = loco_anchored_back_out(anchor_mini_batches=16, slow_weight=3.0)
     return replace(env, commands=replace(env.commands, slow_share=0.3)), train
 

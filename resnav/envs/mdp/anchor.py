@@ -4,7 +4,7 @@
 policy on the steps this term marks with 1: plain walking, where the navigation policy trained on
 the reference expects its old behaviour. Steps of episodes that start at a pit on purpose (rim or
 walk-in starts), and any step with a foot hanging in a pit, are left free (0): that is the skill
-being fine-tuned.
+being fine-tuned. Slow commands, the creep a navigation policy needs near its target, may weigh more than 1.
 """
 
 from __future__ import annotations
