@@ -326,8 +326,9 @@ def nav_ours_gentle() -> tuple[NavigationEnvCfg, dict]:
     value function to the new gait, then PPO at a fixed lr of 2e-5, saving every 2 iterations.
 
     Resuming the shipped Ours 360 with its own adaptive schedule on the anchored locomotion policy
-    lost the 0 %-visibility courses within 4-5 iterations
-    (``checkpoints/navigation/candidates/ours_on_loco_anchored/seed_0/TRAINING.md``).
+    lost the 0 %-visibility courses within 4-5 iterations. The warm-up did not stop that: after it,
+    25 iterations took the four validation courses' mean from 78 to 25 %
+    (``checkpoints/navigation/candidates/ours_on_loco_anchored/seed_0/TRAINING.md``, session 46).
     """
     env, train = nav_ours()
     train["save_interval"] = 2
