@@ -128,10 +128,9 @@ def same(before: list[torch.Tensor], module: torch.nn.Module) -> bool:
 def test_critic_warmup_fits_the_value_alone_then_hands_over_to_ppo() -> None:
     alg = build(lr=1e-3, critic_warmup_updates=2, critic_warmup_lr=3e-3)
     actor, critic = parameters(alg.actor), parameters(alg.critic)
-    value_losses = []
     for _ in range(2):
         rollout(alg)
-        value_losses.append(alg.update()["value"])
+        alg.update()
         assert alg.learning_rate == 1e-3 and all(g["lr"] == 1e-3 for g in alg.optimizer.param_groups)
     assert same(actor, alg.actor), "the actor is held during the warm-up"
     assert not same(critic, alg.critic), "the critic is fitted during the warm-up"
