@@ -135,8 +135,7 @@ class LatentPPO(PPO):
         if warmup:
             self.critic_warmup_updates_left -= 1
             policy_lr = self.learning_rate
-            for group in self.optimizer.param_groups:
-                group["lr"] = self.critic_warmup_lr
+            self._set_learning_rate(self.critic_warmup_lr)
         recurrent = self.actor.is_recurrent or self.critic.is_recurrent
         if recurrent:
             batches = self.storage.recurrent_mini_batch_generator(self.num_mini_batches, self.num_learning_epochs)
@@ -259,8 +258,7 @@ class LatentPPO(PPO):
                 lr = torch.tensor(self.learning_rate, device=self.device)
                 torch.distributed.broadcast(lr, src=0)
                 self.learning_rate = lr.item()
-        for group in self.optimizer.param_groups:
-            group["lr"] = self.learning_rate
+        self._set_learning_rate(self.learning_rate)
 
 
 def _cat_hidden(own: HiddenState, mirrored: HiddenState) -> HiddenState:
