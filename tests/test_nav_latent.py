@@ -11,6 +11,7 @@ from tensordict import TensorDict
 
 from resnav.rl.latent_ppo import LatentPPO
 from resnav.rl.models import NavActor, NavActorMLP, NavCritic
+from resnav.rl.presets import get_preset
 
 N, T = 6, 10
 GROUPS = {"scan": 6, "proprio": 5, "map": 8, "nav": 3, "priv_proprio": 4, "ext_force": 2, "priv_map": 8}
@@ -30,12 +31,16 @@ def dones_at(step: int) -> torch.Tensor:
     return torch.tensor([step in (2, 6), step == 4, False, step == 0, step == 8, step == 5])
 
 
-def build(coef: float = 1.0, memory: bool = True, lr: float = 1e-3, **kwargs) -> LatentPPO:
+def build(
+    coef: float = 1.0, memory: bool = True, lr: float = 1e-3, max_std: float | None = None, **kwargs
+) -> LatentPPO:
     torch.manual_seed(0)
     obs = observations(0)
     common = {"hidden_dims": [16], "obs_normalization": False}
     enc = {"scan": [8], "map": [8]}
     dist = {"class_name": "GaussianDistribution", "init_std": 0.5}
+    if max_std is not None:
+        dist["std_range"] = [1e-6, max_std]
     if memory:
         actor = NavActor(obs, OBS_GROUPS, "actor", 3, distribution_cfg=dist, rnn_hidden_dim=12, mix_dim=16,
                          latent_target_dim=10, encoders=enc, **common)  # fmt: skip
@@ -147,6 +152,24 @@ def test_a_fixed_schedule_resume_keeps_the_configured_learning_rate() -> None:
     alg = build(lr=2e-5)
     alg.load(saved, None, strict=True)
     assert alg.learning_rate == 2e-5 and all(g["lr"] == 2e-5 for g in alg.optimizer.param_groups)
+
+
+def test_a_capped_std_resumes_a_noisier_checkpoint_at_the_cap_and_leaves_its_std_alone() -> None:
+    """``ours_low_noise``: a checkpoint trained with std 0.5 samples at the 0.1 cap, and PPO moves the
+    mean only; the preset sets the cap without touching Ours' own config."""
+    capped = build(max_std=0.1, lr=3e-3)
+    capped.load(build().save(), None, strict=True)
+    learned_std = capped.actor.distribution.std_param.detach().clone()
+    assert torch.allclose(learned_std, torch.full((3,), 0.5))
+    mean = parameters(capped.actor.mlp)
+    rollout(capped)
+    capped.update()
+    assert torch.allclose(capped.actor.output_std, torch.tensor(0.1))
+    assert torch.equal(capped.actor.distribution.std_param, learned_std), "the capped std gets no gradient"
+    assert not same(mean, capped.actor.mlp), "PPO still updates the mean"
+    low_noise, ours = get_preset("nav", "ours_low_noise")[1], get_preset("nav", "ours")[1]
+    assert low_noise["actor"]["distribution_cfg"]["std_range"] == [1e-6, 0.1]
+    assert "std_range" not in ours["actor"]["distribution_cfg"]
 
 
 def test_exports_match_the_actor() -> None:

@@ -261,6 +261,7 @@ class NavigationEnv(VecEnv):
         self.unstable_in_step = torch.zeros(n, dtype=torch.bool, device=dev)
         self.terminated = torch.zeros(n, dtype=torch.bool, device=dev)
         self.termination_reasons: dict[str, torch.Tensor] = {}  # per term, where it fired in the last step
+        self.episode_reached = torch.zeros(n, dtype=torch.bool, device=dev)  # at the end of each env's last episode
         self.started_on_rim = torch.zeros(n, dtype=torch.bool, device=dev)
         self.rim_pit = torch.zeros(n, dtype=torch.long, device=dev)  # the pit of a rim start (its feature id)
         self.episode_length_buf = torch.zeros(n, dtype=torch.long, device=dev)
@@ -438,6 +439,7 @@ class NavigationEnv(VecEnv):
     def _end_episodes(self, env_ids: torch.Tensor) -> dict[str, float]:
         distance = nav_rew.target_distance(self)[env_ids]
         reached = (distance < self.cfg.success_radius) & ~self.terminated[env_ids]
+        self.episode_reached[env_ids] = reached
         rim = self.started_on_rim[env_ids]
         # a rim start says little about the tile's difficulty: it neither promotes nor demotes
         self.curriculum.update_reached(env_ids[~rim], reached[~rim])

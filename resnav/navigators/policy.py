@@ -13,7 +13,8 @@ from resnav.navigators.base import NavBatch
 
 
 class PolicyNavigator:
-    """Runs a trained actor (deterministic mean) on ``NavBatch.policy_obs``.
+    """Runs a trained actor on ``NavBatch.policy_obs``: its deterministic mean, or with ``sampled``
+    an action drawn from its Gaussian, as in training (a diagnostic; every evaluation uses the mean).
 
     The actor's recurrent state is per env: ``reset(env_ids)`` zeroes it for envs that start a
     new episode (rsl-rl's ``get_inference_policy`` leaves that to the caller). ``act`` returns the
@@ -21,12 +22,13 @@ class PolicyNavigator:
     which clips it to the episode's speed limit for the locomotion policy.
     """
 
-    def __init__(self, actor: MLPModel) -> None:
+    def __init__(self, actor: MLPModel, sampled: bool = False) -> None:
         self.actor = actor.eval()
+        self.sampled = sampled
 
     @classmethod
     def from_checkpoint(
-        cls, checkpoint: Path | str, train_cfg: dict, obs: TensorDict, num_actions: int = 3
+        cls, checkpoint: Path | str, train_cfg: dict, obs: TensorDict, num_actions: int = 3, sampled: bool = False
     ) -> PolicyNavigator:
         """Rebuild the actor of ``train_cfg`` for observations shaped like ``obs`` and load its weights
         from an rsl-rl checkpoint (``model_<it>.pt``)."""
@@ -36,7 +38,7 @@ class PolicyNavigator:
         if "actor_state_dict" not in state:
             raise ValueError(f"{checkpoint} is not an rsl-rl checkpoint (no 'actor_state_dict'; keys {sorted(state)})")
         actor.load_state_dict(state["actor_state_dict"])
-        return cls(actor)
+        return cls(actor, sampled)
 
     @torch.inference_mode()
     def reset(self, env_ids: torch.Tensor) -> None:
@@ -52,4 +54,4 @@ class PolicyNavigator:
     def act(self, batch: NavBatch) -> torch.Tensor:
         if batch.policy_obs is None:
             raise ValueError("PolicyNavigator needs NavBatch.policy_obs (build the batch with NavigationEnv.nav_batch)")
-        return self.actor(batch.policy_obs)
+        return self.actor(batch.policy_obs, stochastic_output=self.sampled)

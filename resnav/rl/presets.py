@@ -336,6 +336,22 @@ def nav_ours_gentle() -> tuple[NavigationEnvCfg, dict]:
     return env, train
 
 
+def nav_ours_low_noise(max_std: float = 0.1) -> tuple[NavigationEnvCfg, dict]:
+    """``ours_gentle`` with the actor's exploration noise capped at ``max_std`` per action (vx, vy, wz).
+
+    The courses run the deterministic mean; PPO improves the sampled policy (std 0.23 at the
+    shipped Ours 360). Fine-tuning 360 with ``ours_gentle`` for 23 iterations raised training
+    success with sampled actions from 0.56 to 0.60 and lowered it with the mean from 0.50 to 0.47
+    (``diagnostics/mean_vs_sampled.py``): the mean stalled against obstacles that the noise
+    shook it free of. A cap makes the sampled policy stay close to its mean, so PPO improves what
+    is evaluated. The cap clamps the std (``GaussianDistribution.std_range``): a resumed
+    checkpoint's larger learned std is kept but not used, and gets no gradient.
+    """
+    env, train = nav_ours_gentle()
+    train["actor"]["distribution_cfg"]["std_range"] = [1e-6, max_std]
+    return env, train
+
+
 def nav_ours_bare() -> tuple[NavigationEnvCfg, dict]:
     """Ours on the bare heightfield (no boxes lining the pits), the physics the shipped Ours seed 0
     was trained on: a second seed of it tells a lucky checkpoint from a cost of the lined pits."""
@@ -441,6 +457,7 @@ PRESETS: dict[str, dict[str, Callable[[], tuple[object, dict]]]] = {
         "ours": nav_ours,
         "ours_recovery": nav_ours_recovery,
         "ours_gentle": nav_ours_gentle,
+        "ours_low_noise": nav_ours_low_noise,
         "ours_bare": nav_ours_bare,
         "ours_bare_capped": nav_ours_bare_capped,
         "ours_bare_mirror": nav_ours_bare_mirror,
