@@ -346,6 +346,10 @@ def nav_ours_low_noise(max_std: float = 0.1) -> tuple[NavigationEnvCfg, dict]:
     shook it free of. A cap makes the sampled policy stay close to its mean, so PPO improves what
     is evaluated. The cap clamps the std (``GaussianDistribution.std_range``): a resumed
     checkpoint's larger learned std is kept but not used, and gets no gradient.
+
+    It did not stop the decline on the courses: 31 iterations from 360 took the four validation
+    courses' mean from 78.0 to 57.8-72.7 % (``checkpoints/navigation/ours/seed_0/TRAINING.md``,
+    session 47), and the mean still trailed the capped samples on the training curriculum.
     """
     env, train = nav_ours_gentle()
     train["actor"]["distribution_cfg"]["std_range"] = [1e-6, max_std]
