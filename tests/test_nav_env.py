@@ -107,6 +107,21 @@ def test_auto_reset_logs_every_reward_term(env: NavigationEnv) -> None:
     assert (env.time_left > 0).all()
 
 
+def test_each_env_keeps_whether_its_last_episode_reached_the_target(env: NavigationEnv) -> None:
+    """``episode_reached``: within the success radius at the end and not fallen (a fall at the target fails)."""
+    with torch.inference_mode():  # the env's buffers are inference tensors
+        target = env.target_pos_w.clone()
+        env.target_pos_w[:] = env.state.base_pos_w
+        env.target_pos_w[1, 0] += 2.0  # env 1 ends 2 m short
+        env.terminated[:] = False
+        env.terminated[2] = True  # env 2 falls at its target
+        env._end_episodes(torch.arange(env.num_envs))
+        reached = env.episode_reached.clone()
+        env.terminated[:] = False
+        env.target_pos_w[:] = target
+    assert reached.tolist() == [True, False, False, True]
+
+
 def test_terminations_are_config_terms(env: NavigationEnv) -> None:
     """The env ends episodes where its configured terms fire, and logs which term ended them."""
     standing = env.cfg.terminations

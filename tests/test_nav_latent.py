@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import itertools
+from types import SimpleNamespace
 
 import pytest
 import torch
 from rsl_rl.storage import RolloutStorage
 from tensordict import TensorDict
 
+from resnav.navigators.policy import PolicyNavigator
 from resnav.rl.latent_ppo import LatentPPO
 from resnav.rl.models import NavActor, NavActorMLP, NavCritic
 from resnav.rl.presets import get_preset
@@ -170,6 +172,21 @@ def test_a_capped_std_resumes_a_noisier_checkpoint_at_the_cap_and_leaves_its_std
     low_noise, ours = get_preset("nav", "ours_low_noise")[1], get_preset("nav", "ours")[1]
     assert low_noise["actor"]["distribution_cfg"]["std_range"] == [1e-6, 0.1]
     assert "std_range" not in ours["actor"]["distribution_cfg"]
+
+
+def test_the_navigator_runs_the_mean_unless_told_to_sample() -> None:
+    actor = build().actor
+    batch = SimpleNamespace(policy_obs=observations(0))
+
+    def first_action(navigator: PolicyNavigator) -> torch.Tensor:
+        navigator.actor.reset()  # the same memory for every call
+        return navigator.act(batch)
+
+    mean = [first_action(PolicyNavigator(actor)) for _ in range(2)]
+    sampled = [first_action(PolicyNavigator(actor, sampled=True)) for _ in range(2)]
+    assert torch.equal(mean[0], mean[1])
+    assert not torch.equal(sampled[0], sampled[1]) and not torch.equal(sampled[0], mean[0])
+    assert (sampled[0] - mean[0]).std() == pytest.approx(0.5, rel=0.5), "samples spread by the actor's std"
 
 
 def test_exports_match_the_actor() -> None:
