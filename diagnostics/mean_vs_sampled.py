@@ -63,7 +63,7 @@ def training_episodes(
     with torch.inference_mode():
         for _ in range(env.goal.max_episode_steps):
             _, _, dones, _ = env.step(navigator.act(env.nav_batch()))
-            running = ~finished
+            running = ~finished & ~dones  # a finished env now holds its next episode's first state
             speed_sum += running * env.state.base_lin_vel_b[:, :2].norm(dim=1)
             speed_steps += running
             first = dones & ~finished

@@ -341,7 +341,7 @@ def nav_ours_low_noise(max_std: float = 0.1) -> tuple[NavigationEnvCfg, dict]:
 
     The courses run the deterministic mean; PPO improves the sampled policy (std 0.23 at the
     shipped Ours 360). Fine-tuning 360 with ``ours_gentle`` for 23 iterations raised training
-    success with sampled actions from 0.56 to 0.60 and lowered it with the mean from 0.50 to 0.47
+    success with sampled actions from 0.58 to 0.64 and lowered it with the mean from 0.50 to 0.48
     (``diagnostics/mean_vs_sampled.py``): the mean stalled against obstacles that the noise
     shook it free of. A cap makes the sampled policy stay close to its mean, so PPO improves what
     is evaluated. The cap clamps the std (``GaussianDistribution.std_range``): a resumed
