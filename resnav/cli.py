@@ -92,6 +92,7 @@ def _eval_nav(args: argparse.Namespace) -> int:
         checkpoints=args.checkpoints,
         allow_untrained=args.allow_untrained,
         loco_policy=args.loco_policy,
+        speed_floor=args.speed_floor,
     )
 
 
@@ -112,6 +113,7 @@ def _eval_select(args: argparse.Namespace) -> int:
         args.episode_s,
         args.last,
         args.both_sides,
+        args.speed_floor,
     )
 
 
@@ -248,6 +250,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="the speed limit v_bar every robot is given [m/s] (training samples 0.5-1.0)",
     )
     evaluate_parser.add_argument(
+        "--speed-floor",
+        type=float,
+        default=None,
+        help="raise planar commands from 0.2 m/s up to this speed to it [m/s] (default: the setting's, 0: off), "
+        "for a locomotion policy that barely moves on slow commands",
+    )
+    evaluate_parser.add_argument(
         "--lane-walls",
         type=float,
         default=0.0,
@@ -312,6 +321,9 @@ def build_parser() -> argparse.ArgumentParser:
     select.add_argument("--out", type=Path, default=None, help="output folder (default: results/select_<timestamp>)")
     select.add_argument("--episode-s", type=float, default=18.0, help="episode length [s]")
     select.add_argument("--loco-policy", default=None, help="TorchScript locomotion policy (default: the run's)")
+    select.add_argument(
+        "--speed-floor", type=float, default=None, help="as `resnav eval --speed-floor` (default: the setting's)"
+    )
     select.add_argument(
         "--both-sides",
         action="store_true",

@@ -90,6 +90,26 @@ def test_command_clipped_to_velocity_limit_and_deadband(env: NavigationEnv) -> N
     assert cmd[0, 1] / cmd[0, 0] == pytest.approx(4.0 / 3.0)
 
 
+def test_speed_floor_lifts_slow_commands_but_not_the_deadband_or_past_the_limit(env: NavigationEnv) -> None:
+    actions = torch.tensor([[0.18, 0.24, 0.3], [0.1, 0.1, 0.4], [3.0, 0.0, 0.0], [0.5, 0.0, 0.0]])
+    floor = replace(env.cfg, planar_speed_floor=0.45)
+    with torch.inference_mode():
+        limit = env.goal.velocity_limit.clone()
+        env.goal.velocity_limit[:] = torch.tensor([1.0, 1.0, 1.0, 0.4])
+        plain = env.locomotion_command(actions)
+        env.cfg, cfg = floor, env.cfg
+        lifted = env.locomotion_command(actions)
+        env.cfg = cfg
+        env.goal.velocity_limit[:] = limit
+    assert plain[0].tolist() == pytest.approx([0.18, 0.24, 0.3])  # 0.3 m/s passes unchanged without a floor
+    assert lifted[0].tolist() == pytest.approx([0.27, 0.36, 0.3])  # raised to 0.45 m/s, direction and wz kept
+    assert lifted[1].tolist() == pytest.approx([0.0, 0.0, 0.4])  # below the 0.2 m/s deadband: still zero
+    assert lifted[2].tolist() == pytest.approx([1.0, 0.0, 0.0])  # fast commands are clipped as before
+    assert lifted[3].tolist() == pytest.approx([0.4, 0.0, 0.0])  # never above the episode's limit
+    with pytest.raises(ValueError, match="planar_speed_floor must be >= 0"):
+        NavigationEnv(replace(env.cfg, planar_speed_floor=-0.1), verbose=False)
+
+
 def test_auto_reset_logs_every_reward_term(env: NavigationEnv) -> None:
     logs = {}
     for _ in range(6):

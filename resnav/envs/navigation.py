@@ -162,6 +162,10 @@ class NavigationEnvCfg:
     # planar commands slower than this are zeroed: the locomotion policy only ever saw zero or
     # >= VelocityCommandCfg.min_planar_speed (0.2 m/s), and drifted and sank on 0.05-0.15 m/s
     min_planar_speed: float = 0.2
+    # planar commands from min_planar_speed up to this are raised to it, direction kept (0: off): for
+    # a locomotion policy that barely moves on slow commands (iteration 1720 covers 0.37 of a
+    # 0.2-0.4 m/s command, ``resnav eval loco --creep``)
+    planar_speed_floor: float = 0.0
     action_clip: float = 5.0
     robot: RobotConfig = field(default_factory=RobotConfig)
     physics: PhysicsConfig = field(default_factory=PhysicsConfig)
@@ -201,6 +205,8 @@ class NavigationEnv(VecEnv):
     def __init__(self, cfg: NavigationEnvCfg, device: str = "cpu", verbose: bool = True) -> None:
         self.cfg = cfg
         self.device = torch.device(device)
+        if cfg.planar_speed_floor < 0:
+            raise ValueError(f"planar_speed_floor must be >= 0 m/s (0: off), got {cfg.planar_speed_floor}")
         if cfg.torch_threads is not None and self.device.type == "cpu":
             torch.set_num_threads(cfg.torch_threads)
         self.num_envs = cfg.num_envs
@@ -338,11 +344,12 @@ class NavigationEnv(VecEnv):
 
     def locomotion_command(self, actions: torch.Tensor) -> torch.Tensor:
         """The command the locomotion policy gets: planar speed <= v_bar, |wz| <= ``max_yaw_rate``,
-        and planar speeds below ``min_planar_speed`` zeroed (the locomotion policy's training deadband)."""
+        planar speeds below ``min_planar_speed`` zeroed (the locomotion policy's training deadband)
+        and those from there up to ``planar_speed_floor`` raised to it (never above v_bar)."""
         planar = actions[:, :2]
-        speed = planar.norm(dim=1, keepdim=True)
-        scale = (self.goal.velocity_limit[:, None] / speed.clamp(min=1e-6)).clamp(max=1.0)
-        scale = scale * (speed >= self.cfg.min_planar_speed)
+        speed = planar.norm(dim=1, keepdim=True).clamp(min=1e-6)
+        target = speed.clamp(min=self.cfg.planar_speed_floor).minimum(self.goal.velocity_limit[:, None])
+        scale = (target / speed) * (speed >= self.cfg.min_planar_speed)
         wz = actions[:, 2:].clamp(-self.cfg.max_yaw_rate, self.cfg.max_yaw_rate)
         return torch.cat([planar * scale, wz], dim=1)
 

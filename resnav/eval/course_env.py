@@ -72,6 +72,7 @@ class EvalConfig:
     mirror: bool = False  # every lane reflected across its centre line (``CourseConfig.mirror``)
     num_lanes: int = 100  # lanes of the full course
     loco_policy: str | None = None  # None: the shipped checkpoints/locomotion/policy.pt
+    planar_speed_floor: float | None = None  # ``NavigationEnvCfg.planar_speed_floor``; None: the setting's own
     nthread: int | None = None  # MuJoCo rollout threads (None: one per core)
 
     @property
@@ -113,6 +114,7 @@ def course_env_cfg(base: NavigationEnvCfg, spec: TestEnvSpec, seed: int, cfg: Ev
         contact_every_substep=True,  # base collisions per 0.1 s: any contact in any physics step
         pit_starts=PitStartCfg(),  # robots start at the lane's start, not on a rim
         loco_policy=cfg.loco_policy if cfg.loco_policy is not None else base.loco_policy,
+        planar_speed_floor=base.planar_speed_floor if cfg.planar_speed_floor is None else cfg.planar_speed_floor,
         nthread=cfg.nthread,
     )
 

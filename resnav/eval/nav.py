@@ -81,6 +81,7 @@ def main(
     checkpoints: Path | None = None,
     allow_untrained: bool = False,
     loco_policy: str | None = None,
+    speed_floor: float | None = None,
 ) -> int:
     try:
         names, seed_list = parse_settings(settings), parse_seeds(seeds)
@@ -90,6 +91,8 @@ def main(
             raise ValueError(f"--velocity-limit must be > 0 m/s, got {velocity_limit}")
         if lane_walls < 0:
             raise ValueError(f"--lane-walls must be >= 0 m (0: no walls), got {lane_walls}")
+        if speed_floor is not None and speed_floor < 0:
+            raise ValueError(f"--speed-floor must be >= 0 m/s (0: off), got {speed_floor}")
         cfg = EvalConfig(
             num_robots=robots,
             episode_s=episode_s,
@@ -97,6 +100,7 @@ def main(
             lane_walls=lane_walls,
             mirror=mirror,
             loco_policy=loco_policy,
+            planar_speed_floor=speed_floor,
         )
         out_dir, results = run_evaluation(
             names, seed_list, cfg, envs, out, checkpoints=checkpoints, allow_untrained=allow_untrained

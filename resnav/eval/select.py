@@ -119,7 +119,9 @@ def selection_markdown(rows: list[dict], cfg: EvalConfig, run_dir: Path) -> str:
         "",
         f"Validation courses: layout seed {cfg.course_seed} (the test courses use {TEST_COURSE_SEED}), "
         f"{cfg.num_robots} robots, {cfg.episode_s:g} s episodes, locomotion policy "
-        f"`{cfg.loco_policy or 'checkpoints/locomotion/policy.pt'}`. Success in %; fell and in-pit in brackets.",
+        f"`{cfg.loco_policy or 'checkpoints/locomotion/policy.pt'}`"
+        + (f", planar speed floor {cfg.planar_speed_floor:g} m/s" if cfg.planar_speed_floor is not None else "")
+        + ". Success in %; fell and in-pit in brackets.",
         "",
         "| iteration | " + " | ".join(envs) + " | mean success |",
         "|---" * (len(envs) + 2) + "|",
@@ -148,6 +150,7 @@ def main(
     episode_s: float = 18.0,
     last: int | None = None,
     both_sides: bool = False,
+    speed_floor: float | None = None,
 ) -> int:
     try:
         if robots < 1 or every < 1 or episode_s <= 0:
@@ -157,7 +160,15 @@ def main(
         checkpoints = check_request(Path(run_dir), setting.lower(), course_seed, first, every, last)
         if loco_policy is None:
             loco_policy = recorded_loco_policy(Path(run_dir))  # the one the run was trained on (None: shipped)
-        cfg = EvalConfig(num_robots=robots, episode_s=episode_s, course_seed=course_seed, loco_policy=loco_policy)
+        if speed_floor is not None and speed_floor < 0:
+            raise ValueError(f"--speed-floor must be >= 0 m/s (0: off), got {speed_floor}")
+        cfg = EvalConfig(
+            num_robots=robots,
+            episode_s=episode_s,
+            course_seed=course_seed,
+            loco_policy=loco_policy,
+            planar_speed_floor=speed_floor,
+        )
         specs = parse_test_envs(envs)
         out_dir = claim_dir(out) if out is not None else new_results_dir("results", prefix="select_")
         rows = validation_rows(checkpoints, setting.lower(), seed, specs, cfg, both_sides=both_sides)
