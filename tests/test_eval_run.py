@@ -211,3 +211,11 @@ def test_mirror_courses_flag_reaches_the_course() -> None:
     y_mid = plain.starts[0, 1]
     assert mirrored.config.mirror and not plain.config.mirror
     assert plain.terrain.features[1].shape.cy > y_mid > mirrored.terrain.features[1].shape.cy
+
+
+def test_the_speed_floor_reaches_the_test_env_only_when_asked_for() -> None:
+    base, spec = env_config("ours"), parse_test_envs("Pits-50")[0]
+    assert course_env_cfg(base, spec, 0, EvalConfig()).planar_speed_floor == base.planar_speed_floor == 0.0
+    assert course_env_cfg(base, spec, 0, EvalConfig(planar_speed_floor=0.45)).planar_speed_floor == 0.45
+    with pytest.raises(ValueError, match="--speed-floor must be >= 0"):
+        EvalConfig(planar_speed_floor=-0.1)

@@ -75,6 +75,10 @@ class EvalConfig:
     planar_speed_floor: float | None = None  # ``NavigationEnvCfg.planar_speed_floor``; None: the setting's own
     nthread: int | None = None  # MuJoCo rollout threads (None: one per core)
 
+    def __post_init__(self) -> None:
+        if self.planar_speed_floor is not None and self.planar_speed_floor < 0:
+            raise ValueError(f"--speed-floor must be >= 0 m/s (0: off), got {self.planar_speed_floor}")
+
     @property
     def lanes(self) -> int:
         return min(self.num_robots, self.num_lanes)

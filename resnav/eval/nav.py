@@ -91,8 +91,6 @@ def main(
             raise ValueError(f"--velocity-limit must be > 0 m/s, got {velocity_limit}")
         if lane_walls < 0:
             raise ValueError(f"--lane-walls must be >= 0 m (0: no walls), got {lane_walls}")
-        if speed_floor is not None and speed_floor < 0:
-            raise ValueError(f"--speed-floor must be >= 0 m/s (0: off), got {speed_floor}")
         cfg = EvalConfig(
             num_robots=robots,
             episode_s=episode_s,

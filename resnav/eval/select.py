@@ -160,8 +160,6 @@ def main(
         checkpoints = check_request(Path(run_dir), setting.lower(), course_seed, first, every, last)
         if loco_policy is None:
             loco_policy = recorded_loco_policy(Path(run_dir))  # the one the run was trained on (None: shipped)
-        if speed_floor is not None and speed_floor < 0:
-            raise ValueError(f"--speed-floor must be >= 0 m/s (0: off), got {speed_floor}")
         cfg = EvalConfig(
             num_robots=robots,
             episode_s=episode_s,
