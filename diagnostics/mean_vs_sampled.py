@@ -28,9 +28,8 @@ import torch
 
 from resnav.envs.mdp import nav_rewards as nav_rew
 from resnav.envs.navigation import NavigationEnv
-from resnav.eval.course_env import CourseEnv, EvalConfig, course_env_cfg, eval_course, parse_test_envs
-from resnav.eval.metrics import robot_metrics, summarize
-from resnav.eval.runner import run_episode
+from resnav.eval.course_env import EvalConfig, parse_test_envs
+from resnav.eval.runner import RunKey, run_one
 from resnav.eval.settings import env_config, train_config
 from resnav.navigators.policy import PolicyNavigator
 
@@ -85,17 +84,9 @@ def course_episodes(
     checkpoint: Path, setting: str, env_name: str, robots: int, sampled: bool, seed: int, loco_policy: str | None
 ) -> dict[str, float]:
     """One validation-course episode (as ``resnav eval select`` runs it)."""
-    spec = parse_test_envs(env_name)[0]
     cfg = EvalConfig(num_robots=robots, course_seed=1, loco_policy=loco_policy)
-    with torch.random.fork_rng():
-        torch.manual_seed(seed)
-        base = env_config(setting, checkpoint.parent)
-        env = CourseEnv(eval_course(spec.kind, cfg), course_env_cfg(base, spec, seed, cfg))
-        navigator = PolicyNavigator.from_checkpoint(
-            checkpoint, train_config(setting, checkpoint), env.get_observations(), sampled=sampled
-        )
-        torch.manual_seed(seed)
-        summary = summarize(robot_metrics(run_episode(env, navigator, planner_map=False)))
+    key = RunKey(setting, seed, parse_test_envs(env_name)[0])
+    summary = run_one(key, cfg, checkpoint=checkpoint, sampled=sampled).summary
     return {k: summary[k] for k in ("success", "fell", "stalled", "collisions")}
 
 

@@ -102,8 +102,10 @@ def run_one(
     metrics_cfg: MetricsConfig | None = None,
     on_step: StepHook | None = None,
     checkpoint: Path | None = None,
+    sampled: bool = False,
 ) -> RunResult:
-    """One setting on one test environment with one seed (``checkpoint``: this one, not the latest)."""
+    """One setting on one test environment with one seed (``checkpoint``: this one, not the latest;
+    ``sampled``: a learned policy samples its actions, a diagnostic, instead of running its mean)."""
     start = time.perf_counter()
     course = eval_course(key.env.kind, cfg)
     with torch.random.fork_rng():
@@ -111,7 +113,7 @@ def run_one(
         folder = checkpoint.parent if checkpoint is not None else run_dir(key.setting, key.seed, checkpoints)
         env = CourseEnv(course, course_env_cfg(env_config(key.setting, folder), key.env, key.seed, cfg))
         navigator, source = load_navigator(
-            key.setting, key.seed, env.get_observations(), checkpoints, allow_untrained, checkpoint
+            key.setting, key.seed, env.get_observations(), checkpoints, allow_untrained, checkpoint, sampled
         )
         torch.manual_seed(key.seed)
         hook = (lambda t: on_step(key, env, t)) if on_step else None

@@ -83,14 +83,14 @@ def train_config(setting: str, checkpoint: Path | None) -> dict:
     return get_preset("nav", setting)[1]
 
 
-def untrained_policy(setting: str, obs: TensorDict, seed: int) -> PolicyNavigator:
+def untrained_policy(setting: str, obs: TensorDict, seed: int, sampled: bool = False) -> PolicyNavigator:
     """A freshly initialised actor of ``setting`` (seeded): for testing the pipeline without training."""
     train_cfg = get_preset("nav", setting)[1]
     actor_class, actor_cfg = resolve_class(dict(train_cfg["actor"]))
     with torch.random.fork_rng():
         torch.manual_seed(seed)
         actor = actor_class(obs, train_cfg["obs_groups"], "actor", 3, **actor_cfg)
-    return PolicyNavigator(actor)
+    return PolicyNavigator(actor, sampled)
 
 
 def load_navigator(
@@ -100,12 +100,14 @@ def load_navigator(
     root: Path | None = None,
     allow_untrained: bool = False,
     checkpoint: Path | None = None,
+    sampled: bool = False,
 ) -> tuple[Navigator, str]:
     """The navigator of ``setting`` for training seed ``seed``, and where it came from.
 
     ``obs`` are the env's observations (they size the actor). ``allow_untrained`` replaces a missing
     checkpoint by an untrained actor instead of raising ``MissingCheckpointError``. ``checkpoint``
-    (a ``model_<it>.pt``) replaces the latest one of ``root/<setting>/seed_<seed>/``.
+    (a ``model_<it>.pt``) replaces the latest one of ``root/<setting>/seed_<seed>/``. ``sampled``
+    makes a learned policy sample its actions (``PolicyNavigator``); the Planner has none to sample.
     """
     if setting == PLANNER:
         return RmpPlanner(), "RmpPlanner()"
@@ -115,8 +117,9 @@ def load_navigator(
         except MissingCheckpointError:
             if not allow_untrained:
                 raise
-            return untrained_policy(setting, obs, seed), "untrained"
-    return PolicyNavigator.from_checkpoint(checkpoint, train_config(setting, checkpoint), obs), str(checkpoint)
+            return untrained_policy(setting, obs, seed, sampled), "untrained"
+    navigator = PolicyNavigator.from_checkpoint(checkpoint, train_config(setting, checkpoint), obs, sampled=sampled)
+    return navigator, str(checkpoint)
 
 
 def check_checkpoints(settings: tuple[str, ...], seeds: tuple[int, ...], root: Path | None = None) -> None:
