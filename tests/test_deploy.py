@@ -3,6 +3,7 @@ and clear errors for malformed inputs (no action)."""
 
 from __future__ import annotations
 
+import shutil
 from dataclasses import replace
 from pathlib import Path
 
@@ -15,10 +16,11 @@ from resnav.deploy import ElevationGrid, ObservationAssembler, OnnxNavigator, On
 from resnav.deploy.latency import fresh_actor, synthetic_inputs
 from resnav.deploy.layout import config_metadata, env_metadata
 from resnav.envs.loco_controller import SHIPPED_POLICY_DIR
-from resnav.envs.mdp.nav_commands import NavigationGoalCfg
+from resnav.envs.mdp.nav_commands import NavigationGoalCfg, locomotion_command
 from resnav.envs.navigation import NavigationEnv
 from resnav.navigators.policy import PolicyNavigator
 from resnav.rl.presets import get_preset
+from resnav.rl.runner import write_loco_command
 from resnav.terrain import TerrainConfig
 from resnav.terrain.visibility import perceived_grid
 
@@ -88,6 +90,25 @@ def test_export_without_checkpoint_says_where(tmp_path: Path) -> None:
     with pytest.raises(SystemExit, match=r"no navigation checkpoint .* --checkpoint PATH"):
         main(["export", "--setting", SETTING, "--out", str(tmp_path / "x.onnx"), "--checkpoint", str(tmp_path)])
     assert not (tmp_path / "x.onnx").exists()
+
+
+def test_export_carries_the_recorded_floor_to_the_runtime_command(checkpoint: Path, tmp_path: Path) -> None:
+    folder = tmp_path / "seed_0"
+    folder.mkdir()
+    shutil.copy2(checkpoint, folder / checkpoint.name)
+    write_loco_command(folder, 0.45)
+    out = tmp_path / "nav.onnx"
+    args = ["export", "--setting", "ours", "--out", str(out), "--checkpoint", str(folder)]
+    assert main([*args, "--loco-policy", str(loco_policy()), "--steps", "5"]) == 0
+    policy = OnnxPolicy(out)
+    assert (policy.metadata.planar_speed_floor, policy.metadata.min_planar_speed) == (0.45, 0.2)
+    actions = torch.tensor([[0.18, 0.24, 0.3], [0.1, 0.1, -2.0], [3.0, 0.0, 0.0]])
+    expected = locomotion_command(actions, torch.full((3,), 0.8), 1.0, 0.2, 0.45)
+    for action, command in zip(actions.numpy(), expected.numpy(), strict=True):
+        assert policy.locomotion_command(action, velocity_limit=0.8) == pytest.approx(command)
+    assert policy.locomotion_command(actions[0].numpy(), 0.8) == pytest.approx([0.27, 0.36, 0.3])  # raised to 0.45
+    assert policy.locomotion_command(actions[1].numpy(), 0.8) == pytest.approx([0.0, 0.0, -1.0])  # deadband, yaw clip
+    assert policy.locomotion_command(actions[2].numpy(), 0.8) == pytest.approx([0.8, 0.0, 0.0])  # v_bar
 
 
 def test_config_metadata_matches_the_env(env: NavigationEnv) -> None:

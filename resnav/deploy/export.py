@@ -71,14 +71,14 @@ def resolve_checkpoint(setting: str, checkpoint: Path | str | None = None, seed:
     if checkpoint is None and not path.exists():
         raise FileNotFoundError(
             f"no shipped checkpoint for setting {setting!r} ({path} is missing); train one with "
-            f"`resnav train nav --preset {setting}`, or pass --checkpoint PATH"
+            f"`resnav train nav --setting {setting}`, or pass --checkpoint PATH"
         )
     if path.is_dir():
         found = latest_checkpoint(path)
         if found is None:
             raise FileNotFoundError(
                 f"no navigation checkpoint (model_<it>.pt) in {path}; train one with "
-                f"`resnav train nav --preset {setting}` and copy it there, or pass --checkpoint PATH"
+                f"`resnav train nav --setting {setting}` and copy it there, or pass --checkpoint PATH"
             )
         return found
     if not path.is_file():
@@ -165,14 +165,16 @@ def export_setting(
 ) -> tuple[Path, float]:
     """Export ``setting``'s checkpoint to ``out`` and check it; returns (path, max |ONNX - torch|)."""
     from resnav.envs.navigation import NavigationEnv
-    from resnav.rl.presets import get_preset
+    from resnav.eval.settings import LEARNED, env_config, train_config
     from resnav.terrain import TerrainConfig
 
     out = Path(out)
     if out.exists():
         raise FileExistsError(f"{out} exists; remove it or choose another --out")
-    env_cfg, train_cfg = get_preset("nav", setting)
+    if setting not in LEARNED:
+        raise ValueError(f"unknown setting {setting!r}; expected one of {list(LEARNED)}")
     path = resolve_checkpoint(setting, checkpoint)
+    env_cfg, train_cfg = env_config(setting, path.parent), train_config(setting, path)
     env_cfg = replace(env_cfg, num_envs=num_envs, terrain=TerrainConfig(num_rows=2), nthread=1)
     if loco_policy is not None:
         env_cfg = replace(env_cfg, loco_policy=str(loco_policy))

@@ -56,6 +56,8 @@ class PolicyMetadata:
     action_names: tuple[str, ...] = ("vx", "vy", "wz")
     action_clip: float = 5.0  # the env clips the action to +-this; the clipped action is observed
     max_yaw_rate: float = 1.0  # [rad/s] the env's clip of wz before the locomotion policy
+    min_planar_speed: float = 0.2  # [m/s] planar commands below it are zeroed (the locomotion deadband)
+    planar_speed_floor: float = 0.0  # [m/s] planar commands from the deadband up to it are raised to it
     joint_names: tuple[str, ...] = JOINT_NAMES
     default_joint_pos: tuple[float, ...] = tuple(float(q) for q in DEFAULT_JOINT_POS)
     foot_names: tuple[str, ...] = FOOT_SITES
@@ -181,5 +183,7 @@ def env_metadata(env: Any, setting: str, state_shape: tuple[int, ...], recurrent
         state_shape=tuple(state_shape),
         action_clip=float(cfg.action_clip),
         max_yaw_rate=float(cfg.max_yaw_rate),
+        min_planar_speed=float(cfg.min_planar_speed),
+        planar_speed_floor=float(cfg.planar_speed_floor),
         **extra,
     )

@@ -11,6 +11,7 @@ import onnxruntime as ort
 import torch
 
 from resnav.deploy.layout import METADATA_KEY, PolicyMetadata
+from resnav.envs.mdp.nav_commands import locomotion_command
 from resnav.navigators.base import NavBatch
 
 State = tuple[np.ndarray, np.ndarray] | None  # (h, c) of a recurrent policy, each [layers, 1, hidden]
@@ -79,6 +80,19 @@ class OnnxPolicy:
             if value.shape != self.state_shape or not np.isfinite(value).all():
                 raise ValueError(f"{name} must be finite and {list(self.state_shape)}, got {list(value.shape)}")
         return {"h_in": state[0], "c_in": state[1]}
+
+    def locomotion_command(self, action: np.ndarray, velocity_limit: float) -> np.ndarray:
+        """The command [3] for the locomotion policy from a raw ``action`` [3] under the speed limit
+        v_bar ``velocity_limit``: clipped, deadband and speed floor applied exactly as in training."""
+        meta = self.metadata
+        command = locomotion_command(
+            torch.as_tensor(np.asarray(action, np.float32).reshape(1, 3)),
+            torch.tensor([float(velocity_limit)]),
+            meta.max_yaw_rate,
+            meta.min_planar_speed,
+            meta.planar_speed_floor,
+        )
+        return command[0].numpy()
 
     def step(self, obs: Mapping[str, np.ndarray | torch.Tensor], state: State) -> tuple[np.ndarray, State]:
         """The raw action (vx, vy, wz) [3] and the next state for one robot's observation groups."""

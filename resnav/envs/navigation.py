@@ -37,7 +37,7 @@ from resnav.envs.mdp import nav_rewards as nav_rew
 from resnav.envs.mdp import nav_terminations as nav_term
 from resnav.envs.mdp import observations as obs
 from resnav.envs.mdp import terminations as term
-from resnav.envs.mdp.nav_commands import NavigationGoal, NavigationGoalCfg
+from resnav.envs.mdp.nav_commands import NavigationGoal, NavigationGoalCfg, locomotion_command
 from resnav.envs.mdp.nav_curriculum import ReachCurriculum, column_top_levels
 from resnav.envs.mdp.nav_events import randomize_base_collision
 from resnav.envs.mdp.pit_starts import PitEdgeStarts, PitStartCfg
@@ -343,15 +343,12 @@ class NavigationEnv(VecEnv):
         return self.obs_buf, rewards, dones, self.extras
 
     def locomotion_command(self, actions: torch.Tensor) -> torch.Tensor:
-        """The command the locomotion policy gets: planar speed <= v_bar, |wz| <= ``max_yaw_rate``,
-        planar speeds below ``min_planar_speed`` zeroed (the locomotion policy's training deadband)
-        and those from there up to ``planar_speed_floor`` raised to it (never above v_bar)."""
-        planar = actions[:, :2]
-        speed = planar.norm(dim=1, keepdim=True).clamp(min=1e-6)
-        target = speed.clamp(min=self.cfg.planar_speed_floor).minimum(self.goal.velocity_limit[:, None])
-        scale = (target / speed) * (speed >= self.cfg.min_planar_speed)
-        wz = actions[:, 2:].clamp(-self.cfg.max_yaw_rate, self.cfg.max_yaw_rate)
-        return torch.cat([planar * scale, wz], dim=1)
+        """The command the locomotion policy gets (``nav_commands.locomotion_command`` with this env's
+        v_bar, yaw-rate clip, deadband and speed floor)."""
+        cfg = self.cfg
+        return locomotion_command(
+            actions, self.goal.velocity_limit, cfg.max_yaw_rate, cfg.min_planar_speed, cfg.planar_speed_floor
+        )
 
     # ------------------------------------------------------------------ evaluation
     def nav_batch(self, planner_map: bool = False) -> NavBatch:

@@ -212,6 +212,7 @@ def _run_record(r: RunResult) -> dict:
         "env": r.key.env.name,
         "source": r.source,
         "loco_policy": r.loco_policy,
+        "planar_speed_floor": r.planar_speed_floor,
         "wall_s": round(r.wall_s, 2),
         "summary": r.summary,
         "robots": {k: v.tolist() for k, v in r.metrics.items()}

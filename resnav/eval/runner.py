@@ -55,6 +55,7 @@ class RunResult:
     visible: np.ndarray
     wall_s: float
     loco_policy: str = ""  # the locomotion policy the navigator commanded
+    planar_speed_floor: float = 0.0  # [m/s] the floor its planar commands passed (0: none)
     lane_visible: list[list[bool]] = field(default_factory=list)  # per robot: its lane's features, seen or not
     failure_site: list[str | None] = field(default_factory=list)  # per robot: ``failure_sites.SITES`` or None
 
@@ -129,6 +130,7 @@ def run_one(
         visible=visible,
         wall_s=time.perf_counter() - start,
         loco_policy=env.cfg.loco_policy or str(SHIPPED_POLICY_DIR / "policy.pt"),
+        planar_speed_floor=env.cfg.planar_speed_floor,
         lane_visible=[visible[i, course.lane_feature_ids(int(lane))].tolist() for i, lane in enumerate(lanes)],
         failure_site=failure_sites(course, traj, metrics, lanes, visible),
     )

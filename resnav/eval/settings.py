@@ -3,8 +3,9 @@
 A trained setting ``s`` with training seed ``k`` lives in ``checkpoints/navigation/<s>/seed_<k>/``:
 the rsl-rl checkpoint with the highest iteration (``model_<it>.pt``) and, when present, the run's
 ``config.yaml``, whose ``train`` section rebuilds the actor (else the preset's), and, for a policy
-trained on another locomotion policy than the shipped one, that policy as ``loco_policy.pt``. The
-Planner has no training seeds; it is run once per evaluation seed.
+trained on another locomotion policy than the shipped one, that policy as ``loco_policy.pt``, and
+for a policy whose commands pass a planar speed floor, ``loco_command.yaml``. The Planner has no
+training seeds; it is run once per evaluation seed.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from resnav.navigators.base import Navigator
 from resnav.navigators.policy import PolicyNavigator
 from resnav.planner import RmpPlanner
 from resnav.rl.presets import PRESETS, get_preset
-from resnav.rl.runner import PAIRED_LOCO_POLICY, latest_checkpoint
+from resnav.rl.runner import PAIRED_LOCO_POLICY, latest_checkpoint, read_loco_command
 
 PLANNER = "planner"
 LEARNED = tuple(PRESETS["nav"])  # every nav preset: the paper's six settings, plus ours_recovery and tiny
@@ -66,13 +67,16 @@ def env_config(setting: str, checkpoint_dir: Path | None = None) -> NavigationEn
     """The env config a setting was trained with (its observation groups); the Planner takes Ours'.
 
     A learned setting drives the ``loco_policy.pt`` in ``checkpoint_dir`` when there is one (the
-    locomotion policy it was trained on), else the shipped locomotion policy.
+    locomotion policy it was trained on), else the shipped locomotion policy, and takes the
+    command fields recorded in ``checkpoint_dir``'s ``loco_command.yaml`` (its speed floor).
     """
     cfg, _ = get_preset("nav", "ours" if setting == PLANNER else setting)
-    paired = checkpoint_dir / PAIRED_LOCO_POLICY if checkpoint_dir is not None and setting != PLANNER else None
-    if paired is not None and paired.is_file():
+    if checkpoint_dir is None or setting == PLANNER:
+        return cfg
+    paired = checkpoint_dir / PAIRED_LOCO_POLICY
+    if paired.is_file():
         cfg = replace(cfg, loco_policy=str(paired))
-    return cfg
+    return replace(cfg, **read_loco_command(checkpoint_dir))
 
 
 def train_config(setting: str, checkpoint: Path | None) -> dict:

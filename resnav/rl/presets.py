@@ -356,6 +356,20 @@ def nav_ours_low_noise(max_std: float = 0.1) -> tuple[NavigationEnvCfg, dict]:
     return env, train
 
 
+def nav_ours_floor(speed_floor: float = 0.45) -> tuple[NavigationEnvCfg, dict]:
+    """``ours_gentle`` with a planar speed floor in the env: commands from the 0.2 m/s deadband up
+    to ``speed_floor`` reach the locomotion policy raised to it (``planar_speed_floor``).
+
+    A fine-tune of the shipped Ours 360 onto the anchored locomotion policy 1720 (``--loco-policy``),
+    which barely moves on slow commands. Evaluated with a 0.45 m/s floor, 360 on 1720 went from 64
+    to 74 % on test Pits-50 and from 90 to 95 % on Obstacles-50 with no retraining
+    (``checkpoints/navigation/candidates/ours_on_loco_anchored/seed_0/TRAINING.md``, session 47);
+    here the policy learns the interface it is evaluated through.
+    """
+    env, train = nav_ours_gentle()
+    return replace(env, planar_speed_floor=speed_floor), train
+
+
 def nav_ours_bare() -> tuple[NavigationEnvCfg, dict]:
     """Ours on the bare heightfield (no boxes lining the pits), the physics the shipped Ours seed 0
     was trained on: a second seed of it tells a lucky checkpoint from a cost of the lined pits."""
@@ -462,6 +476,7 @@ PRESETS: dict[str, dict[str, Callable[[], tuple[object, dict]]]] = {
         "ours_recovery": nav_ours_recovery,
         "ours_gentle": nav_ours_gentle,
         "ours_low_noise": nav_ours_low_noise,
+        "ours_floor": nav_ours_floor,
         "ours_bare": nav_ours_bare,
         "ours_bare_capped": nav_ours_bare_capped,
         "ours_bare_mirror": nav_ours_bare_mirror,

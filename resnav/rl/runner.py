@@ -14,6 +14,8 @@ from rsl_rl.runners import OnPolicyRunner
 
 _CHECKPOINT = re.compile(r"model_(\d+)\.pt$")
 PAIRED_LOCO_POLICY = "loco_policy.pt"  # in a nav checkpoint folder: the locomotion policy it was trained on
+LOCO_COMMAND = "loco_command.yaml"  # in a nav checkpoint folder: how its actions become locomotion commands
+LOCO_COMMAND_FIELDS = ("planar_speed_floor",)  # the ``NavigationEnvCfg`` fields ``LOCO_COMMAND`` may set
 
 
 class ResnavRunner(OnPolicyRunner):
@@ -109,14 +111,47 @@ def latest_checkpoint(run_dir: Path) -> Path | None:
     return found[-1][1] if found else None
 
 
-def recorded_loco_policy(run_dir: Path) -> str | None:
-    """The ``env.loco_policy`` of a run's latest config (``config.yaml`` or ``config_resume_model_<it>.yaml``)."""
+def latest_run_config(run_dir: Path) -> dict | None:
+    """A run's latest config (``config.yaml``, or the newest ``config_resume_model_<it>.yaml``), if any."""
     configs = [(-1, run_dir / "config.yaml")] if (run_dir / "config.yaml").exists() else []
     for path in run_dir.glob("config_resume_model_*.yaml"):
         iteration = path.stem.removeprefix("config_resume_model_")
         if iteration.isdigit():
             configs.append((int(iteration), path))
-    if not configs:
-        return None
-    config = yaml.safe_load(max(configs)[1].read_text())
-    return (config.get("env") or {}).get("loco_policy")
+    return yaml.safe_load(max(configs)[1].read_text()) if configs else None
+
+
+def recorded_loco_policy(run_dir: Path) -> str | None:
+    """The ``env.loco_policy`` of a run's latest config."""
+    return ((latest_run_config(run_dir) or {}).get("env") or {}).get("loco_policy")
+
+
+def recorded_speed_floor(run_dir: Path) -> float:
+    """The ``env.planar_speed_floor`` of a run's latest config (0 when absent: runs before the floor)."""
+    return float(((latest_run_config(run_dir) or {}).get("env") or {}).get("planar_speed_floor", 0.0))
+
+
+def read_loco_command(folder: Path) -> dict[str, float]:
+    """The ``LOCO_COMMAND`` overrides of a nav checkpoint folder ({} without the file); a clear error
+    naming the file for anything but a mapping of ``LOCO_COMMAND_FIELDS`` to numbers >= 0."""
+    path = Path(folder) / LOCO_COMMAND
+    if not path.is_file():
+        return {}
+    raw = yaml.safe_load(path.read_text())
+    if not isinstance(raw, dict):
+        raise ValueError(f"{path}: expected a mapping of {list(LOCO_COMMAND_FIELDS)} to values, got {raw!r}")
+    unknown = sorted(set(raw) - set(LOCO_COMMAND_FIELDS))
+    if unknown:
+        raise ValueError(f"{path}: unknown fields {unknown}; expected some of {list(LOCO_COMMAND_FIELDS)}")
+    bad = {k: v for k, v in raw.items() if isinstance(v, bool) or not isinstance(v, int | float) or v < 0}
+    if bad:
+        raise ValueError(f"{path}: values must be numbers >= 0, got {bad}")
+    return {k: float(v) for k, v in raw.items()}
+
+
+def write_loco_command(folder: Path, planar_speed_floor: float) -> Path:
+    """Record in ``folder`` that its policy's commands pass a planar speed floor (``LOCO_COMMAND``)."""
+    path = Path(folder) / LOCO_COMMAND
+    header = "# How this navigation policy's actions become locomotion commands (NavigationEnvCfg fields).\n"
+    path.write_text(header + yaml.safe_dump({"planar_speed_floor": float(planar_speed_floor)}))
+    return path

@@ -7,7 +7,8 @@ navigation env loads), ``model.pt`` (the rsl-rl checkpoint, to resume or fine-tu
 Navigation: ``checkpoints/navigation/<setting>/seed_<k>/`` holds the rsl-rl checkpoint
 ``model_<it>.pt`` (what evaluation, export and the demo load) and the run's ``config*.yaml``; a run
 trained on another locomotion policy than the shipped one (``resnav train nav --loco-policy``) also
-ships that policy as ``loco_policy.pt``, which evaluation and the demo then drive.
+ships that policy as ``loco_policy.pt``, which evaluation and the demo then drive, and a run trained
+with a planar speed floor records it in ``loco_command.yaml``.
 """
 
 from __future__ import annotations
@@ -20,7 +21,13 @@ from pathlib import Path
 from resnav.envs.loco_controller import SHIPPED_POLICY_DIR, export_policy
 from resnav.envs.locomotion import LocomotionEnv
 from resnav.rl.presets import get_preset
-from resnav.rl.runner import PAIRED_LOCO_POLICY, latest_checkpoint, recorded_loco_policy
+from resnav.rl.runner import (
+    PAIRED_LOCO_POLICY,
+    latest_checkpoint,
+    recorded_loco_policy,
+    recorded_speed_floor,
+    write_loco_command,
+)
 
 
 def ship_locomotion(
@@ -62,6 +69,8 @@ def ship_navigation(run_dir: Path, out_dir: Path, checkpoint: Path | None = None
         shutil.copy2(config, out_dir / config.name)
     if loco_policy is not None:
         shutil.copy2(loco_policy, out_dir / PAIRED_LOCO_POLICY)
+    if (floor := recorded_speed_floor(run_dir)) > 0:
+        write_loco_command(out_dir, floor)
     return out_dir
 
 

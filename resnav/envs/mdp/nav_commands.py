@@ -63,3 +63,24 @@ class NavigationGoal:
         self.velocity_limit[env_ids] = self._uniform(n, self.cfg.velocity_limit)
         steps = torch.round(self._uniform(n, self.cfg.episode_length_s) / self.step_dt).long()
         self.episode_steps[env_ids] = steps.clamp(1, self.max_episode_steps)
+
+
+def locomotion_command(
+    actions: torch.Tensor,
+    velocity_limit: torch.Tensor,
+    max_yaw_rate: float,
+    min_planar_speed: float,
+    planar_speed_floor: float = 0.0,
+) -> torch.Tensor:
+    """The command [N, 3] a locomotion policy gets from raw navigation actions (vx, vy, wz) [N, 3].
+
+    Planar speed is capped at ``velocity_limit`` [N] (v_bar), |wz| at ``max_yaw_rate``; planar speeds
+    below ``min_planar_speed`` are zeroed (the locomotion policy's training deadband) and those from
+    there up to ``planar_speed_floor`` are raised to it (never above v_bar), direction kept.
+    """
+    planar = actions[:, :2]
+    speed = planar.norm(dim=1, keepdim=True).clamp(min=1e-6)
+    target = speed.clamp(min=planar_speed_floor).minimum(velocity_limit[:, None])
+    scale = (target / speed) * (speed >= min_planar_speed)
+    wz = actions[:, 2:].clamp(-max_yaw_rate, max_yaw_rate)
+    return torch.cat([planar * scale, wz], dim=1)
