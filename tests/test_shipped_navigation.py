@@ -16,8 +16,9 @@ import torch
 import yaml
 
 from resnav.envs.navigation import NavigationEnv
-from resnav.eval.settings import CHECKPOINT_ROOT, load_navigator
+from resnav.eval.settings import CHECKPOINT_ROOT, env_config, load_navigator
 from resnav.rl.presets import PRESETS, get_preset
+from resnav.rl.runner import PAIRED_LOCO_POLICY, read_loco_command
 from resnav.terrain.config import TerrainConfig
 from resnav.utils.config_io import to_plain
 
@@ -44,6 +45,27 @@ def test_shipped_config_matches_its_preset(folder: Path) -> None:
         assert saved["env"][field] == env_cfg[field], f"{folder}: env.{field} differs from the {setting} preset"
     for field in MODEL_FIELDS:
         assert saved["train"][field] == train_cfg[field], f"{folder}: train.{field} differs from the {setting} preset"
+
+
+@pytest.mark.parametrize("folder", SHIPPED, ids=lambda p: f"{p.parent.name}/{p.name}")
+def test_shipped_locomotion_pairing_is_what_evaluation_runs(folder: Path) -> None:
+    """A folder's ``loco_policy.pt`` and ``loco_command.yaml`` (its locomotion pairing) reach the env
+    config that evaluation, the demo and export build, and the paired policy maps observations to
+    joint targets."""
+    cfg = env_config(folder.parent.name, folder)
+    paired = folder / PAIRED_LOCO_POLICY
+    assert (Path(cfg.loco_policy) == paired) if paired.is_file() else (cfg.loco_policy is None)
+    assert cfg.planar_speed_floor == read_loco_command(folder).get("planar_speed_floor", 0.0)
+    if paired.is_file():
+        policy = torch.jit.load(str(paired), map_location="cpu")
+        assert policy(torch.zeros(2, 48 + 208)).shape == (2, 12)  # proprioception + foot scan -> 12 joints
+
+
+def test_shipped_ours_seed_0_runs_on_locomotion_1720_with_its_speed_floor() -> None:
+    """The pair the README's Table I and the demo measure (``ours/seed_0/TRAINING.md``, session 48)."""
+    folder = CHECKPOINT_ROOT / "ours" / "seed_0"
+    assert read_loco_command(folder) == {"planar_speed_floor": 0.45}
+    assert (folder / PAIRED_LOCO_POLICY).is_file()
 
 
 @pytest.fixture(scope="module")
