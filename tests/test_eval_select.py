@@ -38,19 +38,20 @@ def test_select_evaluates_every_checkpoint_on_each_environment(tiny_run: Path, t
     ]
     text = (out / "selection.md").read_text()
     assert "layout seed 1" in text and text.count("**best**") == 1
+    assert "no planar speed floor" in text  # the tiny preset has none
     with pytest.raises(SystemExit, match="not empty"):  # a second run never overwrites the first
         main(select_args(tiny_run, out))
 
 
 def test_select_on_both_sides_adds_the_mirrored_courses_to_the_pick(tiny_run: Path, tmp_path: Path) -> None:
     out = tmp_path / "both_sides"
-    assert main([*select_args(tiny_run, out, "--both-sides"), "--first", "1"]) == 0
+    assert main([*select_args(tiny_run, out, "--both-sides", "--speed-floor", "0.3"), "--first", "1"]) == 0
     rows = [r.split(",") for r in (out / "selection.csv").read_text().splitlines()[1:]]
     assert sorted(r[1] for r in rows) == ["Obstacles-50", "Obstacles-50 mirrored", "Pits-50", "Pits-50 mirrored"]
-    assert (
-        "| Obstacles-50 | Obstacles-50 mirrored | Pits-50 | Pits-50 mirrored | mean success |"
-        in (out / "selection.md").read_text()
-    )
+    assert {r[-1] for r in rows} == {"0.3"}  # the floor the runs passed their commands through
+    text = (out / "selection.md").read_text()
+    assert "| Obstacles-50 | Obstacles-50 mirrored | Pits-50 | Pits-50 mirrored | mean success |" in text
+    assert "planar speed floor 0.3 m/s" in text
 
 
 def test_select_refuses_the_test_course_and_a_missing_run(tiny_run: Path, tmp_path: Path) -> None:

@@ -39,6 +39,7 @@ SELECTION_COLUMNS = (
     "stall_rate",
     "misstep_rate",
     "time_mean",
+    "planar_speed_floor",
 )
 
 
@@ -91,6 +92,7 @@ def validation_rows(
                 "stall_rate": s["stalled"],
                 "misstep_rate": s["misstep"],
                 "time_mean": s["time"],
+                "planar_speed_floor": result.planar_speed_floor,
             }
         )
     return sorted(rows, key=lambda r: (r["iteration"], r["env"]))
@@ -114,13 +116,15 @@ def selection_markdown(rows: list[dict], cfg: EvalConfig, run_dir: Path) -> str:
     envs = list(dict.fromkeys(r["env"] for r in rows))
     table = {(r["iteration"], r["env"]): r for r in rows}
     best, best_mean = best_iteration(rows)
+    floors = sorted({r["planar_speed_floor"] for r in rows})  # the runs' own: a flag's, the preset's or the record's
+    floor_text = " / ".join(f"{f:g}" for f in floors)
     lines = [
         f"# Checkpoint selection: `{run_dir}`",
         "",
         f"Validation courses: layout seed {cfg.course_seed} (the test courses use {TEST_COURSE_SEED}), "
         f"{cfg.num_robots} robots, {cfg.episode_s:g} s episodes, locomotion policy "
         f"`{cfg.loco_policy or 'checkpoints/locomotion/policy.pt'}`"
-        + (f", planar speed floor {cfg.planar_speed_floor:g} m/s" if cfg.planar_speed_floor is not None else "")
+        + (f", planar speed floor {floor_text} m/s" if any(floors) else ", no planar speed floor")
         + ". Success in %; fell and in-pit in brackets.",
         "",
         "| iteration | " + " | ".join(envs) + " | mean success |",
