@@ -365,6 +365,10 @@ def nav_ours_floor(speed_floor: float = 0.45) -> tuple[NavigationEnvCfg, dict]:
     to 74 % on test Pits-50 and from 90 to 95 % on Obstacles-50 with no retraining
     (``checkpoints/navigation/candidates/ours_on_loco_anchored/seed_0/TRAINING.md``, session 47);
     here the policy learns the interface it is evaluated through.
+
+    It did not beat 360 with the floor at evaluation only: 44 iterations gave validation means of
+    59-91 % against 360's 87.5, and the best of them equals 360 on the test courses (Pits-50 74 %,
+    300 robots; ``checkpoints/navigation/ours/seed_0/TRAINING.md``, session 49).
     """
     env, train = nav_ours_gentle()
     return replace(env, planar_speed_floor=speed_floor), train
