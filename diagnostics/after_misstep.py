@@ -9,7 +9,8 @@ over the second up to that first misstep and prints, as Markdown, split by how t
 
 - the mean planar command along that direction over the next second (negative: backing out),
   and the share of those steps with a command pointing back (a negative component);
-- the share of robots with every foot out of the pit, and not fallen, a second after it.
+- the share of robots with every foot out of the pit, and not fallen, a second after it;
+- the median time from the misstep to a fall, for those that fell.
 
 It tells whether a robot that falls after a misstep was told to back out (then the locomotion
 policy did not get out) or was told to go on. Not a test and not part of Table I.
@@ -55,8 +56,9 @@ def outcome(metrics: dict[str, np.ndarray]) -> np.ndarray:
     return labels
 
 
-def response_rows(result, commands: np.ndarray, depth: float) -> list[tuple[str, int, float, float, float]]:
-    """(outcome, robots, mean command along the approach [m/s], backing steps [%], out after the window [%])."""
+def response_rows(result, commands: np.ndarray, depth: float) -> list[tuple[str, int, float, float, float, float]]:
+    """(outcome, robots, mean command along the approach [m/s], backing steps [%], out after the window [%],
+    median time from the misstep to a fall [s], nan without falls)."""
     traj, window = result.traj, round(WINDOW_S / result.traj.dt)
     misstep = np.where(result.metrics["misstep"], first_misstep(traj.foot_depth, depth), NEVER)
     falls = first_fall(traj)
@@ -78,13 +80,15 @@ def response_rows(result, commands: np.ndarray, depth: float) -> list[tuple[str,
         along = world @ approach
         last = min(m + window, traj.num_steps - 1)
         out = bool(traj.foot_depth[last, i] <= depth) and (falls[i] == NEVER or falls[i] > last)
-        per_robot.setdefault(labels[i], []).append((float(along.mean()), float((along < 0).mean()), out))
+        to_fall = (falls[i] - m) * traj.dt if falls[i] != NEVER else np.nan
+        per_robot.setdefault(labels[i], []).append((float(along.mean()), float((along < 0).mean()), out, to_fall))
     rows = []
     for label in ("reached", "fell", "stuck in a pit", "other"):
         items = per_robot.get(label, [])
         if items:
-            along, back, out = (np.array(v, dtype=float) for v in zip(*items, strict=True))
-            rows.append((label, len(items), along.mean(), 100 * back.mean(), 100 * out.mean()))
+            along, back, out, to_fall = (np.array(v, dtype=float) for v in zip(*items, strict=True))
+            fall_s = float(np.nanmedian(to_fall)) if np.isfinite(to_fall).any() else np.nan
+            rows.append((label, len(items), along.mean(), 100 * back.mean(), 100 * out.mean(), fall_s))
     return rows
 
 
@@ -102,10 +106,13 @@ def report(setting: str, env_name: str, robots: int, seed: int, checkpoint: Path
         f" The {WINDOW_S:g} s after the first misstep of each robot that misstepped while moving:",
         "",
         "| outcome | robots | command along the approach [m/s] | steps backing out [%] | feet out"
-        f" {WINDOW_S:g} s later [%] |",
-        "|---|---|---|---|---|",
+        f" {WINDOW_S:g} s later [%] | misstep to fall, median [s] |",
+        "|---|---|---|---|---|---|",
     ]
-    lines += [f"| {o} | {n} | {a:+.2f} | {b:.0f} | {f:.0f} |" for o, n, a, b, f in rows]
+    lines += [
+        f"| {o} | {n} | {a:+.2f} | {b:.0f} | {f:.0f} | " + ("–" if np.isnan(t) else f"{t:.1f}") + " |"
+        for o, n, a, b, f, t in rows
+    ]
     return "\n".join(lines) + "\n"
 
 
