@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from resnav.eval.course_env import EvalConfig, parse_test_envs
-from resnav.eval.metrics import NEVER, MetricsConfig, first_fall
+from resnav.eval.metrics import NEVER, MetricsConfig, first_fall, first_step
 from resnav.eval.runner import RunKey, run_one
 
 WINDOW_S = 1.0  # the second before (approach direction) and after (response) the first misstep
@@ -41,12 +41,6 @@ class CommandLog:
             self.commands.append(env.command.cpu().numpy().copy())
 
 
-def first_misstep(foot_depth: np.ndarray, depth: float) -> np.ndarray:
-    """Int [N]: the first step with a foot more than ``depth`` down, or ``NEVER``."""
-    down = foot_depth > depth
-    return np.where(down.any(axis=0), down.argmax(axis=0), NEVER)
-
-
 def outcome(metrics: dict[str, np.ndarray]) -> np.ndarray:
     """Str [N]: reached, fell, stuck in a pit or other."""
     labels = np.full(len(metrics["success"]), "other", dtype=object)
@@ -60,7 +54,7 @@ def response_rows(result, commands: np.ndarray, depth: float) -> list[tuple[str,
     """(outcome, robots, mean command along the approach [m/s], backing steps [%], out after the window [%],
     median time from the misstep to a fall [s], nan without falls)."""
     traj, window = result.traj, round(WINDOW_S / result.traj.dt)
-    misstep = np.where(result.metrics["misstep"], first_misstep(traj.foot_depth, depth), NEVER)
+    misstep = np.where(result.metrics["misstep"], first_step(traj.foot_depth > depth), NEVER)
     falls = first_fall(traj)
     labels = outcome(result.metrics)
     per_robot: dict[str, list[tuple[float, float, bool]]] = {}
