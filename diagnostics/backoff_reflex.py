@@ -6,7 +6,9 @@ Runs a learned setting on a course twice: as it is, and with a reflex that overr
 whenever a foot is more than ``--depth`` below the pit-filled ground (privileged: the policy itself
 cannot read this). The reflex reverses the last planar command (``--direction reverse``), or heads
 straight away from the centre of the nearest pit of the robot's lane (``--direction away``, also
-privileged), at ``--speed`` for ``--hold-s`` after the foot was last that deep, then hands back.
+privileged), or steps sideways in the base frame to the side of that centre the base is on
+(``--direction lateral``, the paper's "drag the robot out of the pit with lateral velocity
+commands", Sec. V), at ``--speed`` for ``--hold-s`` after the foot was last that deep, then hands back.
 If the reflex does not lower the falls, no navigation-level reaction at 10 Hz will: the falls are
 decided by the locomotion policy.
 Prints success, fall, in-pit and misstep rates of both runs. Not a test and not part of Table I.
@@ -27,12 +29,12 @@ from resnav.eval.settings import env_config, find_checkpoint, load_navigator
 from resnav.navigators.base import NavBatch, Navigator
 from resnav.utils.rotations import yaw_frame_xy
 
-DIRECTIONS = ("reverse", "away")
+DIRECTIONS = ("reverse", "away", "lateral")
 
 
 class BackOffReflex:
     """Wraps a navigator: while a foot hangs in a pit (and ``hold_s`` after) it backs off, reversing the
-    last planar command or heading away from the pit (``direction``)."""
+    last planar command, heading away from the pit or stepping sideways away from it (``direction``)."""
 
     def __init__(
         self, inner: Navigator, env: CourseEnv, depth: float, speed: float, hold_s: float, direction: str = "reverse"
@@ -42,7 +44,7 @@ class BackOffReflex:
         self.inner, self.env, self.depth, self.speed, self.mode = inner, env, depth, speed, direction
         self.hold_steps = round(hold_s / env.step_dt)
         self.hold = torch.zeros(env.num_envs, dtype=torch.long)
-        self.direction = torch.zeros(env.num_envs, 2)  # base frame ("reverse") or world frame ("away")
+        self.direction = torch.zeros(env.num_envs, 2)  # base frame ("reverse", "lateral") or world frame ("away")
         features = env.course.terrain.features
         centres = [
             [(features[fid - 1].shape.cx, features[fid - 1].shape.cy) for fid in env.course.lane_feature_ids(lane)]
@@ -67,10 +69,15 @@ class BackOffReflex:
             offset = self.env.state.base_pos_w[:, None, :2] - self.pit_centres  # [N, F, 2] from each centre
             nearest = offset.norm(dim=2).argmin(dim=1)
             away = offset[torch.arange(len(nearest)), nearest]
-            self.direction[fresh] = (away / away.norm(dim=1, keepdim=True).clamp_min(1e-6))[fresh]
+            if self.mode == "away":
+                self.direction[fresh] = (away / away.norm(dim=1, keepdim=True).clamp_min(1e-6))[fresh]
+            else:  # sideways in the base frame, to the side of the pit's centre the base is on
+                side = torch.sign(yaw_frame_xy(away, self.env.base_yaw)[:, 1])
+                lateral = torch.stack([torch.zeros_like(side), torch.where(side == 0, 1.0, side)], dim=1)
+                self.direction[fresh] = lateral[fresh]
         self.hold = torch.where(deep, torch.full_like(self.hold, self.hold_steps), (self.hold - 1).clamp(min=0))
         on = self.hold > 0
-        heading = self.direction if self.mode == "reverse" else yaw_frame_xy(self.direction, self.env.base_yaw)
+        heading = yaw_frame_xy(self.direction, self.env.base_yaw) if self.mode == "away" else self.direction
         action[on, :2] = heading[on] * self.speed
         action[on, 2] = 0.0
         return action
@@ -100,7 +107,10 @@ def main() -> None:
     parser.add_argument("--speed", type=float, default=0.6, help="[m/s] back-off speed")
     parser.add_argument("--hold-s", type=float, default=1.0, help="[s] back off this long after the last deep foot")
     parser.add_argument(
-        "--direction", choices=DIRECTIONS, default="reverse", help="reverse the command, or head away from the pit"
+        "--direction",
+        choices=DIRECTIONS,
+        default="reverse",
+        help="reverse the command, head away from the pit, or step sideways away from it",
     )
     args = parser.parse_args()
     checkpoint = args.checkpoint or find_checkpoint(args.setting, 0)
