@@ -22,10 +22,12 @@ import argparse
 from pathlib import Path
 
 import numpy as np
+import torch
 
 from resnav.eval.course_env import EvalConfig, parse_test_envs
 from resnav.eval.metrics import NEVER, MetricsConfig, first_fall, first_step
 from resnav.eval.runner import RunKey, run_one
+from resnav.utils.rotations import yaw_frame_xy
 
 WINDOW_S = 1.0  # the second before (approach direction) and after (response) the first misstep
 
@@ -68,10 +70,10 @@ def response_rows(result, commands: np.ndarray, depth: float) -> list[tuple[str,
         steps = np.arange(m + 1, end)
         if steps.size == 0:
             continue
-        yaw = traj.yaw[steps, i]
-        vx, vy = commands[steps, i, 0], commands[steps, i, 1]
-        world = np.stack([vx * np.cos(yaw) - vy * np.sin(yaw), vx * np.sin(yaw) + vy * np.cos(yaw)], axis=-1)
-        along = world @ approach
+        yaw = torch.as_tensor(traj.yaw[steps, i], dtype=torch.float64)
+        # the approach direction in each step's base frame, where the commands are
+        approach_b = yaw_frame_xy(torch.as_tensor(approach).expand(len(steps), 2), yaw).numpy()
+        along = (commands[steps, i, :2] * approach_b).sum(axis=-1)
         last = min(m + window, traj.num_steps - 1)
         out = bool(traj.foot_depth[last, i] <= depth) and (falls[i] == NEVER or falls[i] > last)
         to_fall = (falls[i] - m) * traj.dt if falls[i] != NEVER else np.nan

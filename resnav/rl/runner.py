@@ -121,14 +121,19 @@ def latest_run_config(run_dir: Path) -> dict | None:
     return yaml.safe_load(max(configs)[1].read_text()) if configs else None
 
 
+def _recorded_env(run_dir: Path) -> dict:
+    """The ``env`` section of a run's latest config ({} without one)."""
+    return (latest_run_config(run_dir) or {}).get("env") or {}
+
+
 def recorded_loco_policy(run_dir: Path) -> str | None:
     """The ``env.loco_policy`` of a run's latest config."""
-    return ((latest_run_config(run_dir) or {}).get("env") or {}).get("loco_policy")
+    return _recorded_env(run_dir).get("loco_policy")
 
 
 def recorded_speed_floor(run_dir: Path) -> float:
     """The ``env.planar_speed_floor`` of a run's latest config (0 when absent: runs before the floor)."""
-    return float(((latest_run_config(run_dir) or {}).get("env") or {}).get("planar_speed_floor", 0.0))
+    return float(_recorded_env(run_dir).get("planar_speed_floor", 0.0))
 
 
 def read_loco_command(folder: Path) -> dict[str, float]:
