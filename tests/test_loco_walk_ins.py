@@ -372,3 +372,21 @@ def test_the_held_creep_anchor_weighs_slow_commands_three_times_and_still_frees_
         weight = env.get_observations()["anchor"][:, 0]
     expected = torch.where((speeds > 0) & (speeds < 0.45), 3.0, 1.0) * (~walk).float()
     assert torch.allclose(weight, expected), f"speeds {speeds.tolist()}: weights {weight.tolist()}"
+
+
+def walk_in_pit_depths(env: LocomotionEnv) -> torch.Tensor:
+    """Depth below the start's ground of the pit each walk-in robot faces [m]."""
+    walk = torch.nonzero(env.started_walk_in).flatten()
+    ground = env.base_ground(env.spawn_xy[:, None])[:, 0]
+    features = env.training_terrain.terrain.features
+    return torch.tensor([float(ground[i]) - features[int(env.rim_pit[i]) - 1].level for i in walk.tolist()])
+
+
+def test_the_deep_preset_walks_into_pits_as_deep_as_the_test_courses():
+    shallow = walk_in_pit_depths(pit_tile_env("anchored_back_out"))
+    deep = walk_in_pit_depths(pit_tile_env("anchored_back_out_deep"))
+    assert len(shallow) and len(deep)
+    # Depths are drawn below the lowest ground around a pit; a start on rough ground sits up to ~0.1 m off it.
+    assert float(shallow.max()) < 0.7, f"anchored_back_out draws 0.1-0.6 m: {shallow.tolist()}"
+    assert float(deep.min()) > 0.25 and float(deep.max()) < 1.1, f"the deep preset draws 0.4-1.0 m: {deep.tolist()}"
+    assert float(deep.median()) > float(shallow.median()) + 0.2, f"{deep.tolist()} against {shallow.tolist()}"

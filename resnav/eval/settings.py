@@ -26,7 +26,7 @@ from resnav.rl.presets import PRESETS, get_preset
 from resnav.rl.runner import PAIRED_LOCO_POLICY, latest_checkpoint, read_loco_command
 
 PLANNER = "planner"
-LEARNED = tuple(PRESETS["nav"])  # every nav preset: the paper's six settings, plus ours_recovery and tiny
+LEARNED = tuple(PRESETS["nav"])  # every nav preset: the paper's six settings and the fine-tune and smoke-test ones
 SETTINGS = (*LEARNED, PLANNER)
 CHECKPOINT_ROOT = Path(__file__).resolve().parents[2] / "checkpoints" / "navigation"
 TABLE_SETTINGS = ("oracle", "ours", PLANNER)  # Table I's columns

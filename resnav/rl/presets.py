@@ -236,6 +236,19 @@ def loco_anchored_back_out_held_creep() -> tuple[LocomotionEnvCfg, dict]:
     return replace(env, commands=replace(env.commands, slow_share=0.3)), train
 
 
+def loco_anchored_back_out_deep() -> tuple[LocomotionEnvCfg, dict]:
+    """``anchored_back_out`` on pits 0.4-1.0 m deep instead of 0.1-0.6 m (a fine-tune of an
+    ``anchored_back_out`` run): the test courses draw 0.5-1.0 m (``PitConfig.depth``), where a foot
+    finds no floor to stand on, and a blind walk at 0.5 m/s into them falls 48 % of the time on the
+    anchored policy (0.7-0.9 m deep; 30 % at 0.3-0.5 m; ``diagnostics/straight_walk_in.py
+    --pit-depth``). Every walk-in practised so far had a floor within a leg's reach. Its first run
+    (1721-1833 from 1720) fell a little less on its own and more under Ours 360 (validation
+    Pits-0 48 % against 84 % at 1780; locomotion ``TRAINING.md``, item 16)."""
+    env, train = loco_anchored_back_out()
+    terrain = replace(env.terrain, pits=replace(env.terrain.pits, depth=(0.4, 1.0)))
+    return replace(env, terrain=terrain), train
+
+
 def loco_tiny() -> tuple[LocomotionEnvCfg, dict]:
     """A few envs and iterations: smoke tests and CI."""
     env, train = loco_rough()
@@ -473,6 +486,7 @@ PRESETS: dict[str, dict[str, Callable[[], tuple[object, dict]]]] = {
         "anchored_back_out_slow": loco_anchored_back_out_slow,
         "anchored_back_out_creep": loco_anchored_back_out_creep,
         "anchored_back_out_held_creep": loco_anchored_back_out_held_creep,
+        "anchored_back_out_deep": loco_anchored_back_out_deep,
         "tiny": loco_tiny,
     },
     "nav": {
