@@ -7,7 +7,9 @@ line from start to target, #1 staggered to +y, #2 to -y. At 50 % visibility half
 one of the three hidden and half two, so the robots split into six groups by the hidden ones
 (``draw_visibility``, exact mode; results folders older than that rule hid exactly one). Prints, per
 setting and group, the robots' reached, misstepped and fell shares, and the mean radius and depth
-of the hidden features (from the course the folder was run on). Not a test and not part of Table I.
+of the hidden features (from the course the folder was run on). ``--by-radius K`` instead splits the
+robots that could not see feature #K into quarters of that feature's circumscribed radius. Not a test
+and not part of Table I.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from resnav.eval.course_env import load_course, parse_test_envs
+from resnav.terrain.courses import TestCourse
 
 
 def hidden_pattern(visible: list[bool]) -> str:
@@ -28,19 +31,27 @@ def hidden_pattern(visible: list[bool]) -> str:
     return "+".join(hidden) if hidden else "none"
 
 
-def outcome_rows(results: dict, env_name: str) -> list[tuple]:
-    """(setting, pattern, n, reached, misstepped, fell, hidden radius, hidden depth) per group."""
+def course_and_runs(results: dict, env_name: str) -> tuple[TestCourse, list[dict]]:
+    """The course a results folder ran ``env_name`` on, and that env's runs (with per-robot visibility)."""
     spec = parse_test_envs(env_name)[0]
     cfg = results["eval"]
     course = load_course(
         spec.kind, cfg["lanes"], cfg["course_seed"], cfg.get("lane_walls", 0.0), cfg.get("mirror", False)
     )
+    runs = [r for r in results["runs"] if r["env"] == spec.name]
+    for run in runs:
+        if "lane_features_visible" not in run["robots"]:
+            raise ValueError(f"{run['setting']}: this results.json predates per-robot visibility; rerun the eval")
+    return course, runs
+
+
+def outcome_rows(results: dict, env_name: str) -> list[tuple]:
+    """(setting, pattern, n, reached, misstepped, fell, hidden radius, hidden depth) per group."""
+    course, runs = course_and_runs(results, env_name)
     features = course.terrain.features
     rows = []
-    for run in (r for r in results["runs"] if r["env"] == spec.name):
+    for run in runs:
         robots = run["robots"]
-        if "lane_features_visible" not in robots:
-            raise ValueError(f"{run['setting']}: this results.json predates per-robot visibility; rerun the eval")
         groups: dict[str, list[int]] = defaultdict(list)
         for robot, visible in enumerate(robots["lane_features_visible"]):
             groups[hidden_pattern(visible)].append(robot)
@@ -58,13 +69,49 @@ def outcome_rows(results: dict, env_name: str) -> list[tuple]:
     return rows
 
 
+def radius_rows(results: dict, env_name: str, feature: int) -> list[tuple]:
+    """(setting, radius low, radius high, n, reached, misstepped, fell, depth) per quarter of the
+    circumscribed radius of feature #``feature``, over the robots that could not see it."""
+    course, runs = course_and_runs(results, env_name)
+    rows = []
+    for run in runs:
+        robots = run["robots"]
+        blind = [r for r, visible in enumerate(robots["lane_features_visible"]) if not visible[feature]]
+        if not blind:
+            continue
+        hidden = [course.terrain.features[course.lane_feature_ids(robots["lane"][r])[feature] - 1] for r in blind]
+        radius = np.array([f.shape.radius for f in hidden])
+        depth = -np.array([f.level for f in hidden])  # flat course: z = 0
+        edges = np.quantile(radius, [0.0, 0.25, 0.5, 0.75, 1.0])
+        quarter = np.clip(np.searchsorted(edges, radius, side="right") - 1, 0, 3)
+        outcome = {
+            key: np.array([robots[key][r] for r in blind], dtype=float) for key in ("success", "misstep", "fell")
+        }
+        for q in range(4):
+            chosen = quarter == q
+            if chosen.any():
+                shares = [float(outcome[key][chosen].mean()) for key in ("success", "misstep", "fell")]
+                rows.append(
+                    (run["setting"], edges[q], edges[q + 1], int(chosen.sum()), *shares, float(depth[chosen].mean()))
+                )
+    return rows
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("results", type=Path, help="a resnav eval output folder (with results.json)")
     parser.add_argument("--env", default="Pits-50", help="test environment (default Pits-50)")
+    parser.add_argument("--by-radius", type=int, default=None, metavar="K", help="split by feature #K's size")
     args = parser.parse_args()
     results = json.loads((args.results / "results.json").read_text())
     print(f"{args.results} {args.env}")
+    if args.by_radius is not None:
+        print(f"| setting | #{args.by_radius} radius [m] | robots | reached | misstepped | fell | its depth [m] |")
+        print("|---|---|---|---|---|---|---|")
+        for setting, low, high, n, reached, misstep, fell, depth in radius_rows(results, args.env, args.by_radius):
+            shares = f"{reached:.2f} | {misstep:.2f} | {fell:.2f}"
+            print(f"| {setting} | {low:.2f}-{high:.2f} | {n} | {shares} | {depth:.2f} |")
+        return
     print("| setting | hidden | robots | reached | misstepped | fell | hidden radius [m] | hidden depth [m] |")
     print("|---|---|---|---|---|---|---|---|")
     for setting, pattern, n, reached, misstep, fell, radius, depth in outcome_rows(results, args.env):
