@@ -1,11 +1,13 @@
 """What a navigation policy commands in the second after its robot first steps into a pit, by outcome.
 
     .venv/bin/python diagnostics/after_misstep.py --setting ours --envs Pits-50 --robots 300
+        [--course-seed 1] [--loco-policy POLICY.pt]
 
 Runs one setting's shipped checkpoint (or ``--checkpoint``) as ``resnav eval`` does, with its
-recorded locomotion pairing. For every robot that misstepped (a foot more than 0.1 m down in a pit
-before it reached the target, ``metrics.misstepped``), it takes the direction the base moved in
-over the second up to that first misstep and prints, as Markdown, split by how the episode ended:
+recorded locomotion pairing (or ``--loco-policy`` under it, with the pairing's speed floor). For
+every robot that misstepped (a foot more than 0.1 m down in a pit before it reached the target,
+``metrics.misstepped``), it takes the direction the base moved in over the second up to that first
+misstep and prints, as Markdown, split by how the episode ended:
 
 - the mean planar command along that direction over the next second (negative: backing out),
   and the share of those steps with a command pointing back (a negative component);
@@ -88,10 +90,11 @@ def response_rows(result, commands: np.ndarray, depth: float) -> list[tuple[str,
     return rows
 
 
-def report(setting: str, env_name: str, robots: int, seed: int, checkpoint: Path | None) -> str:
+def report(setting: str, env_name: str, seed: int, checkpoint: Path | None, cfg: EvalConfig) -> str:
     spec = parse_test_envs(env_name)[0]
     log = CommandLog()
-    result = run_one(RunKey(setting, seed, spec), EvalConfig(num_robots=robots), on_step=log, checkpoint=checkpoint)
+    result = run_one(RunKey(setting, seed, spec), cfg, on_step=log, checkpoint=checkpoint)
+    robots = cfg.num_robots
     depth = MetricsConfig().pit_foot_depth
     rows = response_rows(result, np.stack(log.commands), depth)
     lines = [
@@ -119,9 +122,13 @@ def main() -> None:
     parser.add_argument("--robots", type=int, default=100)
     parser.add_argument("--seed", type=int, default=0, help="training seed of the shipped checkpoint")
     parser.add_argument("--checkpoint", type=Path, default=None, help="default: the shipped one")
+    parser.add_argument("--course-seed", type=int, default=0, help="0: the test courses; 1: validation")
+    parser.add_argument("--loco-policy", type=Path, default=None, help="TorchScript policy (default: the pairing's)")
     args = parser.parse_args()
+    loco = None if args.loco_policy is None else str(args.loco_policy)
+    cfg = EvalConfig(num_robots=args.robots, course_seed=args.course_seed, loco_policy=loco)
     for env_name in args.envs.split(","):
-        print(report(args.setting, env_name.strip(), args.robots, args.seed, args.checkpoint))
+        print(report(args.setting, env_name.strip(), args.seed, args.checkpoint, cfg))
 
 
 if __name__ == "__main__":
