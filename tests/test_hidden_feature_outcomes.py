@@ -39,5 +39,6 @@ def test_radius_rows_put_each_blind_robot_in_the_quarter_of_its_hidden_pit():
     assert lows == sorted(lows) and rows[0][1] == radius[:-1].min() and rows[-1][2] == radius[:-1].max()
     _, _, _, _, reached, _, fell, depth = rows[0]
     assert (reached, fell) == (1.0, 0.0), "the smallest quarter holds the small pits, which these robots passed"
-    assert rows[-1][4:7:2] == (0.0, 1.0), "the largest quarter holds the big pits, which these robots fell into"
+    _, _, _, _, reached_big, _, fell_big, _ = rows[-1]
+    assert (reached_big, fell_big) == (0.0, 1.0), "the largest quarter holds the big pits, which these robots fell into"
     assert 0.5 <= depth <= 1.0, "the course draws pits 0.5-1.0 m deep"
