@@ -243,7 +243,8 @@ def loco_anchored_back_out_deep() -> tuple[LocomotionEnvCfg, dict]:
     anchored policy (0.7-0.9 m deep; 30 % at 0.3-0.5 m; ``diagnostics/straight_walk_in.py
     --pit-depth``). Every walk-in practised so far had a floor within a leg's reach. Its first run
     (1721-1833 from 1720) fell a little less on its own and more under Ours 360 (validation
-    Pits-0 48 % against 84 % at 1780; locomotion ``TRAINING.md``, item 16)."""
+    Pits-0 48 % against 84 % at 1780), also after 24 iterations of fine-tuning Ours on it
+    (locomotion ``TRAINING.md``, item 16)."""
     env, train = loco_anchored_back_out()
     terrain = replace(env.terrain, pits=replace(env.terrain.pits, depth=(0.4, 1.0)))
     return replace(env, terrain=terrain), train
