@@ -73,6 +73,8 @@ def radius_rows(results: dict, env_name: str, feature: int) -> list[tuple]:
     """(setting, radius low, radius high, n, reached, misstepped, fell, depth) per quarter of the
     circumscribed radius of feature #``feature``, over the robots that could not see it."""
     course, runs = course_and_runs(results, env_name)
+    if not 0 <= feature < course.config.features_per_lane:
+        raise ValueError(f"--by-radius: a lane has features #0-#{course.config.features_per_lane - 1}, got #{feature}")
     rows = []
     for run in runs:
         robots = run["robots"]

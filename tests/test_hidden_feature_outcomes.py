@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from resnav.eval.course_env import load_course
 
@@ -42,3 +43,5 @@ def test_radius_rows_put_each_blind_robot_in_the_quarter_of_its_hidden_pit():
     _, _, _, _, reached_big, _, fell_big, _ = rows[-1]
     assert (reached_big, fell_big) == (0.0, 1.0), "the largest quarter holds the big pits, which these robots fell into"
     assert 0.5 <= depth <= 1.0, "the course draws pits 0.5-1.0 m deep"
+    with pytest.raises(ValueError, match=r"features #0-#2, got #3"):
+        radius_rows(results, "Pits-50", feature=3)
