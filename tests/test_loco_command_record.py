@@ -19,7 +19,7 @@ def test_a_recorded_floor_reaches_the_env_config_and_a_bad_record_names_its_file
     write_loco_command(tmp_path, 0.45)
     assert read_loco_command(tmp_path) == {"planar_speed_floor": 0.45}
     assert env_config("ours", tmp_path).planar_speed_floor == 0.45
-    assert env_config(PLANNER, tmp_path).planar_speed_floor == 0.0  # the Planner has no checkpoint folder
+    assert env_config(PLANNER, tmp_path).planar_speed_floor == 0.45  # the Planner's folder records one too
     for text, message in [
         ("speed_floor: 0.45\n", r"loco_command.yaml: unknown fields \['speed_floor'\]"),
         ("planar_speed_floor: -0.1\n", r"loco_command.yaml: values must be numbers >= 0"),

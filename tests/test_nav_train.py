@@ -98,7 +98,7 @@ def test_train_nav_drives_the_given_locomotion_policy(loco_policy, tmp_path: Pat
     assert main([*ship, str(shipped)]) == 0
     assert (shipped / "loco_policy.pt").read_bytes() == policy.read_bytes()
     assert env_config("tiny", shipped).loco_policy == str(shipped / "loco_policy.pt")
-    assert env_config("planner", shipped).loco_policy is None and env_config("tiny", tmp_path).loco_policy is None
+    assert env_config("tiny", tmp_path).loco_policy is None
     policy.unlink()
     with pytest.raises(SystemExit, match="which is missing"):
         main([*ship, str(tmp_path / "elsewhere")])

@@ -8,6 +8,7 @@ here instead of being evaluated on inputs it never saw.
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import replace
 from pathlib import Path
 
@@ -16,7 +17,7 @@ import torch
 import yaml
 
 from resnav.envs.navigation import NavigationEnv
-from resnav.eval.settings import CHECKPOINT_ROOT, env_config, load_navigator
+from resnav.eval.settings import CHECKPOINT_ROOT, PLANNER, env_config, load_navigator, run_dir
 from resnav.rl.presets import PRESETS, get_preset
 from resnav.rl.runner import PAIRED_LOCO_POLICY, read_loco_command
 from resnav.terrain.config import TerrainConfig
@@ -66,6 +67,18 @@ def test_shipped_ours_seed_0_runs_on_locomotion_1720_with_its_speed_floor() -> N
     folder = CHECKPOINT_ROOT / "ours" / "seed_0"
     assert read_loco_command(folder) == {"planar_speed_floor": 0.45}
     assert (folder / PAIRED_LOCO_POLICY).is_file()
+
+
+def test_every_shipped_navigator_drives_one_locomotion_pairing() -> None:
+    """Table I compares navigators on one robot: every shipped policy and the Planner command the
+    same locomotion policy through the same speed floor (README, "Measured results")."""
+    folders = [*SHIPPED, run_dir(PLANNER, 0)]
+    pairings = {}
+    for folder in folders:
+        cfg = env_config(PLANNER if folder == run_dir(PLANNER, 0) else folder.parent.name, folder)
+        assert cfg.loco_policy is not None, f"{folder} has no {PAIRED_LOCO_POLICY}"
+        pairings[folder] = (hashlib.sha256(Path(cfg.loco_policy).read_bytes()).hexdigest(), cfg.planar_speed_floor)
+    assert len(set(pairings.values())) == 1, pairings
 
 
 @pytest.fixture(scope="module")

@@ -5,7 +5,8 @@ the rsl-rl checkpoint with the highest iteration (``model_<it>.pt``) and, when p
 ``config.yaml``, whose ``train`` section rebuilds the actor (else the preset's), and, for a policy
 trained on another locomotion policy than the shipped one, that policy as ``loco_policy.pt``, and
 for a policy whose commands pass a planar speed floor, ``loco_command.yaml``. The Planner has no
-training seeds; it is run once per evaluation seed.
+training seeds; it is run once per evaluation seed, and ``checkpoints/navigation/planner/`` may hold
+the same two record files, so that it drives the locomotion pairing the learned settings drive.
 """
 
 from __future__ import annotations
@@ -47,7 +48,10 @@ def parse_settings(names: str | list[str]) -> tuple[str, ...]:
 
 
 def run_dir(setting: str, seed: int, root: Path | None = None) -> Path:
-    return Path(root or CHECKPOINT_ROOT) / setting / f"seed_{seed}"
+    """The folder of ``setting``'s policy for training seed ``seed``; the Planner's (no training seeds)
+    holds only the locomotion records it runs on."""
+    folder = Path(root or CHECKPOINT_ROOT) / setting
+    return folder if setting == PLANNER else folder / f"seed_{seed}"
 
 
 def find_checkpoint(setting: str, seed: int, root: Path | None = None) -> Path:
@@ -66,12 +70,13 @@ def find_checkpoint(setting: str, seed: int, root: Path | None = None) -> Path:
 def env_config(setting: str, checkpoint_dir: Path | None = None) -> NavigationEnvCfg:
     """The env config a setting was trained with (its observation groups); the Planner takes Ours'.
 
-    A learned setting drives the ``loco_policy.pt`` in ``checkpoint_dir`` when there is one (the
-    locomotion policy it was trained on), else the shipped locomotion policy, and takes the
-    command fields recorded in ``checkpoint_dir``'s ``loco_command.yaml`` (its speed floor).
+    A setting drives the ``loco_policy.pt`` in ``checkpoint_dir`` when there is one (for a learned
+    setting, the locomotion policy it was trained on or shipped with), else the shipped locomotion
+    policy, and takes the command fields recorded in ``checkpoint_dir``'s ``loco_command.yaml`` (its
+    speed floor).
     """
     cfg, _ = get_preset("nav", "ours" if setting == PLANNER else setting)
-    if checkpoint_dir is None or setting == PLANNER:
+    if checkpoint_dir is None:
         return cfg
     paired = checkpoint_dir / PAIRED_LOCO_POLICY
     if paired.is_file():
