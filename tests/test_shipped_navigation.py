@@ -72,10 +72,10 @@ def test_shipped_ours_seed_0_runs_on_locomotion_1720_with_its_speed_floor() -> N
 def test_every_shipped_navigator_drives_one_locomotion_pairing() -> None:
     """Table I compares navigators on one robot: every shipped policy and the Planner command the
     same locomotion policy through the same speed floor (README, "Measured results")."""
-    folders = [*SHIPPED, run_dir(PLANNER, 0)]
+    navigators = [(folder.parent.name, folder) for folder in SHIPPED] + [(PLANNER, run_dir(PLANNER, 0))]
     pairings = {}
-    for folder in folders:
-        cfg = env_config(PLANNER if folder == run_dir(PLANNER, 0) else folder.parent.name, folder)
+    for setting, folder in navigators:
+        cfg = env_config(setting, folder)
         assert cfg.loco_policy is not None, f"{folder} has no {PAIRED_LOCO_POLICY}"
         pairings[folder] = (hashlib.sha256(Path(cfg.loco_policy).read_bytes()).hexdigest(), cfg.planar_speed_floor)
     assert len(set(pairings.values())) == 1, pairings
