@@ -111,10 +111,7 @@ def run_one(
     course = eval_course(key.env.kind, cfg)
     with torch.random.fork_rng():
         torch.manual_seed(key.seed)
-        if checkpoint is not None:
-            folder = checkpoint.parent
-        else:  # the Planner's locomotion records are shipped ones, whatever root the policies come from
-            folder = run_dir(key.setting, key.seed, None if key.setting == PLANNER else checkpoints)
+        folder = checkpoint.parent if checkpoint is not None else run_dir(key.setting, key.seed, checkpoints)
         env = CourseEnv(course, course_env_cfg(env_config(key.setting, folder), key.env, key.seed, cfg))
         navigator, source = load_navigator(
             key.setting, key.seed, env.get_observations(), checkpoints, allow_untrained, checkpoint, sampled

@@ -48,10 +48,12 @@ def parse_settings(names: str | list[str]) -> tuple[str, ...]:
 
 
 def run_dir(setting: str, seed: int, root: Path | None = None) -> Path:
-    """The folder of ``setting``'s policy for training seed ``seed``; the Planner's (no training seeds)
-    holds only the locomotion records it runs on."""
-    folder = Path(root or CHECKPOINT_ROOT) / setting
-    return folder if setting == PLANNER else folder / f"seed_{seed}"
+    """The folder of ``setting``'s policy for training seed ``seed`` under ``root``. The Planner's has no
+    training seeds and holds only the locomotion records it runs on, so it is always the shipped one,
+    whatever root the learned policies come from."""
+    if setting == PLANNER:
+        return CHECKPOINT_ROOT / PLANNER
+    return Path(root or CHECKPOINT_ROOT) / setting / f"seed_{seed}"
 
 
 def find_checkpoint(setting: str, seed: int, root: Path | None = None) -> Path:
