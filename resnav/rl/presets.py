@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import replace
+from pathlib import Path
 
 from resnav.envs.loco_controller import SHIPPED_POLICY_DIR
 from resnav.envs.locomotion import LocomotionEnvCfg, default_terminations
@@ -13,9 +14,15 @@ from resnav.envs.mdp import rewards as rew
 from resnav.envs.mdp import terminations as term
 from resnav.envs.mdp.commands import VelocityCommandCfg
 from resnav.envs.mdp.pit_starts import PitStartCfg, PitWalkInCfg
+from resnav.envs.nav_driven_locomotion import SHIPPED_NAVIGATOR, NavDrivenLocomotionEnvCfg
 from resnav.envs.navigation import NavigationEnvCfg, navigation_observations
 from resnav.sim import PhysicsConfig
 from resnav.terrain import TerrainConfig
+
+# the anchored locomotion policy 1720 (rsl-rl checkpoint) that every shipped navigator drives
+ANCHORED_LOCO_CHECKPOINT = (
+    SHIPPED_POLICY_DIR.parent / "navigation" / "candidates" / "ours_on_loco_anchored" / "seed_0" / "loco_model_1720.pt"
+)
 
 
 def ppo_algorithm_cfg(class_name: str, **overrides) -> dict:
@@ -248,6 +255,31 @@ def loco_anchored_back_out_deep() -> tuple[LocomotionEnvCfg, dict]:
     env, train = loco_anchored_back_out()
     terrain = replace(env.terrain, pits=replace(env.terrain.pits, depth=(0.4, 1.0)))
     return replace(env, terrain=terrain), train
+
+
+def loco_nav_driven(
+    reference: str = str(ANCHORED_LOCO_CHECKPOINT), navigator: str = str(SHIPPED_NAVIGATOR)
+) -> tuple[NavDrivenLocomotionEnvCfg, dict]:
+    """``anchored_back_out``'s rewards and anchor, with the commands of the frozen navigator Ours
+    instead of drawn ones (a fine-tune of ``reference``, the anchored policy 1720 that Ours ships on):
+    ``resnav.envs.nav_driven_locomotion``. 512 robots on the navigation training terrain at 50 %
+    visibility, every level from the start, with Ours' speed floor of 0.45 m/s; a fall is the
+    navigation env's. The anchor holds plain walking to ``reference``, so the navigator still finds
+    the locomotion policy it knows everywhere but with a foot in a pit."""
+    back_out, train = loco_anchored_back_out(reference=reference)
+    anchor_weight = ObsTerm(anchor.ordinary_step)
+    env = NavDrivenLocomotionEnvCfg(
+        num_envs=512,
+        visibility=0.5,
+        planar_speed_floor=0.45,
+        max_init_level=9,
+        loco_policy=str(Path(navigator).parent / "loco_policy.pt"),
+        navigator_checkpoint=navigator,
+        extra_obs={"anchor": {"ordinary": anchor_weight}},
+        loco_rewards=back_out.rewards,
+    )
+    train.update(num_steps_per_env=48, save_interval=5)
+    return env, train
 
 
 def loco_tiny() -> tuple[LocomotionEnvCfg, dict]:
@@ -488,6 +520,7 @@ PRESETS: dict[str, dict[str, Callable[[], tuple[object, dict]]]] = {
         "anchored_back_out_creep": loco_anchored_back_out_creep,
         "anchored_back_out_held_creep": loco_anchored_back_out_held_creep,
         "anchored_back_out_deep": loco_anchored_back_out_deep,
+        "nav_driven": loco_nav_driven,
         "tiny": loco_tiny,
     },
     "nav": {

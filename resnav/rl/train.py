@@ -8,6 +8,7 @@ from pathlib import Path
 
 import torch
 
+from resnav.envs.locomotion import LocomotionEnv
 from resnav.rl.presets import get_preset
 from resnav.rl.runner import ResnavRunner, latest_checkpoint, recorded_loco_policy, update_on_threads
 from resnav.utils.config_io import dump_yaml
@@ -15,8 +16,10 @@ from resnav.utils.config_io import dump_yaml
 
 def make_env(task: str, env_cfg, verbose: bool = True):
     if task == "loco":
-        from resnav.envs.locomotion import LocomotionEnv
+        from resnav.envs.nav_driven_locomotion import NavDrivenLocomotionEnv, NavDrivenLocomotionEnvCfg
 
+        if isinstance(env_cfg, NavDrivenLocomotionEnvCfg):  # the commands come from a frozen navigator
+            return NavDrivenLocomotionEnv(env_cfg, verbose=verbose)
         return LocomotionEnv(env_cfg, verbose=verbose)
     if task == "nav":
         from resnav.envs.navigation import NavigationEnv
@@ -84,7 +87,8 @@ def train(
     start = time.time()
     # Locomotion: episode clocks start spread over the episode (legged_gym's init_at_random_ep_len),
     # so the time-outs of a fresh or resumed run do not all fall on the same step. Navigation
-    # episodes observe their time left and keep their own randomised lengths.
-    runner.learn(remaining, init_at_random_ep_len=task == "loco")
+    # episodes (also those under a navigator-driven locomotion fine-tune) observe their time left
+    # and keep their own randomised lengths.
+    runner.learn(remaining, init_at_random_ep_len=isinstance(env, LocomotionEnv))
     print(f"trained {remaining} iterations in {time.time() - start:.0f} s; checkpoints in {run_dir}")
     return run_dir
