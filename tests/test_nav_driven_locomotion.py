@@ -75,5 +75,5 @@ def test_a_missing_navigator_checkpoint_is_named(tmp_path):
     cfg, _ = get_preset("loco", "nav_driven")
     missing = tmp_path / "model_1.pt"
     cfg = replace(cfg, num_envs=2, terrain=TerrainConfig(num_rows=2), navigator_checkpoint=str(missing))
-    with pytest.raises(FileNotFoundError, match="model_1.pt"):
+    with pytest.raises(FileNotFoundError, match=r"model_1\.pt"):
         NavDrivenLocomotionEnv(cfg, verbose=False)

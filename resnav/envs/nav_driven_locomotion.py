@@ -40,7 +40,7 @@ from resnav.envs.navigation import NavigationEnv, NavigationEnvCfg
 from resnav.navigators.policy import PolicyNavigator
 from resnav.robot import JOINT_NAMES
 
-SHIPPED_NAVIGATOR = Path(__file__).resolve().parents[2] / "checkpoints" / "navigation" / "ours" / "seed_0" / "model_360.pt"
+SHIPPED_NAVIGATOR = Path(__file__).resolve().parents[2] / "checkpoints/navigation/ours/seed_0/model_360.pt"
 
 
 @dataclass
@@ -104,7 +104,9 @@ class NavDrivenLocomotionEnv(NavigationEnv):
         if reserved:
             raise ValueError(f"NavDrivenLocomotionEnvCfg.extra_obs: group names {sorted(reserved)} are taken")
         groups = {"actor": cfg.actor_obs, "critic": cfg.critic_obs, **cfg.extra_obs}
-        self.loco_obs = {k: ObservationGroup(k, terms, self.task, add_noise=k == "actor") for k, terms in groups.items()}
+        self.loco_obs = {
+            name: ObservationGroup(name, terms, self.task, add_noise=name == "actor") for name, terms in groups.items()
+        }
         self.loco_rewards = RewardManager(cfg.loco_rewards, self.task, self.loco_dt, cfg.clip_negative_reward)
         if verbose:
             print(*(g.table() for g in self.loco_obs.values()), self.loco_rewards.table(), sep="\n")
