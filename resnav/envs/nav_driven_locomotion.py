@@ -96,6 +96,7 @@ class NavDrivenLocomotionEnv(NavigationEnv):
         super().__init__(cfg, device=device, verbose=False)
         self.num_actions = len(JOINT_NAMES)
         self.nav_phase = 0  # locomotion steps done in the current navigation step
+        self.loco_steps = torch.zeros(self.num_envs, dtype=torch.long, device=self.device)  # in this episode
         self.navigator = load_frozen_navigator(Path(cfg.navigator_checkpoint), self.obs_buf)
         self.navigator.reset(torch.arange(self.num_envs, device=self.device))
         joint_limits = torch.tensor(self.sim.model.jnt_range[1:], dtype=torch.float32, device=self.device)
@@ -129,6 +130,7 @@ class NavDrivenLocomotionEnv(NavigationEnv):
         targets = self.default_joint_pos + self.cfg.action_scale * task.actions
         self.state = self.sim.step(targets, self.cfg.loco_decimation)
         self._record_locomotion_step()
+        self.loco_steps += 1
         self.nav_phase = (self.nav_phase + 1) % self.cfg.nav_decimation
         if self.nav_phase == 0:
             self.episode_length_buf += 1
@@ -140,7 +142,7 @@ class NavDrivenLocomotionEnv(NavigationEnv):
         self.extras = {"time_outs": time_outs, "log": {}}
         done_ids = torch.nonzero(dones).flatten()
         if len(done_ids):
-            seconds = self.episode_length_buf[done_ids].float() * self.step_dt
+            seconds = self.loco_steps[done_ids].float() * self.loco_dt  # a reset mid-step has a short first step
             self.extras["log"] = {**self._end_episodes(done_ids), **self.loco_rewards.reset(done_ids, seconds)}
             self._reset_envs(done_ids)
         return self.get_observations(), rewards, dones, self.extras
@@ -159,6 +161,7 @@ class NavDrivenLocomotionEnv(NavigationEnv):
         if not hasattr(self, "task"):  # the first reset, inside NavigationEnv.__init__
             return
         self.navigator.reset(env_ids)
+        self.loco_steps[env_ids] = 0
         self.task.actions[env_ids] = 0.0
         self.task.prev_actions[env_ids] = 0.0
         for group in self.loco_obs.values():

@@ -258,7 +258,9 @@ def loco_anchored_back_out_deep() -> tuple[LocomotionEnvCfg, dict]:
 
 
 def loco_nav_driven(
-    reference: str = str(ANCHORED_LOCO_CHECKPOINT), navigator: str = str(SHIPPED_NAVIGATOR)
+    reference: str = str(ANCHORED_LOCO_CHECKPOINT),
+    navigator: str = str(SHIPPED_NAVIGATOR),
+    anchor_mini_batches: int = 4,
 ) -> tuple[NavDrivenLocomotionEnvCfg, dict]:
     """``anchored_back_out``'s rewards and anchor, with the commands of the frozen navigator Ours
     instead of drawn ones (a fine-tune of ``reference``, the anchored policy 1720 that Ours ships on):
@@ -266,7 +268,7 @@ def loco_nav_driven(
     visibility, every level from the start, with Ours' speed floor of 0.45 m/s; a fall is the
     navigation env's. The anchor holds plain walking to ``reference``, so the navigator still finds
     the locomotion policy it knows everywhere but with a foot in a pit."""
-    back_out, train = loco_anchored_back_out(reference=reference)
+    back_out, train = loco_anchored_back_out(reference=reference, anchor_mini_batches=anchor_mini_batches)
     anchor_weight = ObsTerm(anchor.ordinary_step)
     env = NavDrivenLocomotionEnvCfg(
         num_envs=512,
@@ -280,6 +282,13 @@ def loco_nav_driven(
     )
     train.update(num_steps_per_env=48, save_interval=5)
     return env, train
+
+
+def loco_nav_driven_firm() -> tuple[NavDrivenLocomotionEnvCfg, dict]:
+    """``nav_driven`` with 16 anchor steps per update instead of 4 (a fine-tune of 1720): its first
+    run's anchor loss rose from 0.002 to 0.025 in 120 iterations while Ours' validation Pits-50 fell
+    from 76 % to 59 % (locomotion ``TRAINING.md``, item 17), so plain walking has to stay closer to 1720."""
+    return loco_nav_driven(anchor_mini_batches=16)
 
 
 def loco_tiny() -> tuple[LocomotionEnvCfg, dict]:
@@ -521,6 +530,7 @@ PRESETS: dict[str, dict[str, Callable[[], tuple[object, dict]]]] = {
         "anchored_back_out_held_creep": loco_anchored_back_out_held_creep,
         "anchored_back_out_deep": loco_anchored_back_out_deep,
         "nav_driven": loco_nav_driven,
+        "nav_driven_firm": loco_nav_driven_firm,
         "tiny": loco_tiny,
     },
     "nav": {
