@@ -151,7 +151,8 @@ class NavDrivenLocomotionEnv(NavigationEnv):
         """Start a navigation step: the frozen navigator's action on its own observation, as the command."""
         self.obs_buf = self._compute_observations()
         self.prev_actions = self.actions
-        self.actions = self.navigator.actor(self.obs_buf).clamp(-self.cfg.action_clip, self.cfg.action_clip)
+        mean = self.navigator.actor(self.obs_buf, stochastic_output=False)  # as in evaluation
+        self.actions = mean.clamp(-self.cfg.action_clip, self.cfg.action_clip)
         self.command = self.locomotion_command(self.actions)
         self.task.command.value = self.command
         self._clear_step_stats()
