@@ -71,6 +71,19 @@ def test_the_end_of_a_navigation_episode_is_a_time_out_for_the_learner(env, walk
     assert int(env.episode_length_buf[0]) == 0  # reset
 
 
+def test_a_locomotion_runs_curriculum_is_not_restored_but_its_own_is(env):
+    """A fine-tune starts from a ``LocomotionEnv`` checkpoint, whose levels belong to another terrain."""
+    fresh = env.curriculum.levels.clone()
+    own = env.state_dict()
+    own["curriculum"] = {**own["curriculum"], "levels": (fresh + 1).clamp(max=1)}
+    foreign = {"curriculum": {**own["curriculum"], "levels": torch.zeros_like(fresh) + 1}}
+    env.load_state_dict(foreign)
+    assert torch.equal(env.curriculum.levels, fresh)
+    env.load_state_dict(own)
+    assert torch.equal(env.curriculum.levels, (fresh + 1).clamp(max=1))
+    env.load_state_dict({**own, "curriculum": {**own["curriculum"], "levels": fresh}})
+
+
 def test_a_missing_navigator_checkpoint_is_named(tmp_path):
     cfg, _ = get_preset("loco", "nav_driven")
     missing = tmp_path / "model_1.pt"

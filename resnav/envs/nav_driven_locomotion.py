@@ -40,6 +40,7 @@ from resnav.envs.navigation import NavigationEnv, NavigationEnvCfg
 from resnav.navigators.policy import PolicyNavigator
 from resnav.robot import JOINT_NAMES
 
+ENV_STATE_TAG = "nav_driven_locomotion"  # marks the checkpoint env state this env wrote
 SHIPPED_NAVIGATOR = Path(__file__).resolve().parents[2] / "checkpoints/navigation/ours/seed_0/model_360.pt"
 
 
@@ -167,3 +168,15 @@ class NavDrivenLocomotionEnv(NavigationEnv):
         self.task.prev_actions[env_ids] = 0.0
         for group in self.loco_obs.values():
             group.reset(env_ids)
+
+    # ------------------------------------------------------------------ checkpoint state
+    def state_dict(self) -> dict:
+        return {**super().state_dict(), "env": ENV_STATE_TAG}
+
+    def load_state_dict(self, state: dict) -> None:
+        """Restore a run of this env. The state of a ``LocomotionEnv`` checkpoint, the usual start of a
+        fine-tune, holds levels of another terrain: it is ignored, and the robots keep their fresh levels."""
+        if state.get("env") != ENV_STATE_TAG:
+            print("NavDrivenLocomotionEnv: the checkpoint's env state is not this env's; curriculum levels start fresh")
+            return
+        super().load_state_dict(state)

@@ -267,7 +267,8 @@ def loco_nav_driven(
     ``resnav.envs.nav_driven_locomotion``. 512 robots on the navigation training terrain at 50 %
     visibility, every level from the start, with Ours' speed floor of 0.45 m/s; a fall is the
     navigation env's. The anchor holds plain walking to ``reference``, so the navigator still finds
-    the locomotion policy it knows everywhere but with a foot in a pit."""
+    the locomotion policy it knows everywhere but with a foot in a pit. Ours on its iterations 1780
+    and 1840 fell more in unseen pits than on 1720 (locomotion ``TRAINING.md``, item 17)."""
     back_out, train = loco_anchored_back_out(reference=reference, anchor_mini_batches=anchor_mini_batches)
     anchor_weight = ObsTerm(anchor.ordinary_step)
     env = NavDrivenLocomotionEnvCfg(
@@ -275,7 +276,7 @@ def loco_nav_driven(
         visibility=0.5,
         planar_speed_floor=0.45,
         max_init_level=9,
-        loco_policy=str(Path(navigator).parent / "loco_policy.pt"),
+        loco_policy=str(Path(navigator).parent / "loco_policy.pt"),  # the host env's controller, unused here
         navigator_checkpoint=navigator,
         extra_obs={"anchor": {"ordinary": anchor_weight}},
         loco_rewards=back_out.rewards,
@@ -286,8 +287,9 @@ def loco_nav_driven(
 
 def loco_nav_driven_firm() -> tuple[NavDrivenLocomotionEnvCfg, dict]:
     """``nav_driven`` with 16 anchor steps per update instead of 4 (a fine-tune of 1720): its first
-    run's anchor loss rose from 0.002 to 0.025 in 120 iterations while Ours' validation Pits-50 fell
-    from 76 % to 59 % (locomotion ``TRAINING.md``, item 17), so plain walking has to stay closer to 1720."""
+    run's anchor loss rose from 0.002 to 0.027 in 127 iterations while Ours' validation Pits-50 fell
+    from 76 % to 55-59 %, so plain walking has to stay closer to 1720. It held the anchor loss at
+    0.005-0.011, and Ours still reached only 69-71 % (locomotion ``TRAINING.md``, item 17)."""
     return loco_nav_driven(anchor_mini_batches=16)
 
 
