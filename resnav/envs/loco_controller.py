@@ -18,8 +18,9 @@ from resnav.envs.managers import ObservationGroup
 SHIPPED_POLICY_DIR = Path(__file__).resolve().parents[2] / "checkpoints" / "locomotion"
 
 
-class _LocoView:
-    """What the locomotion observation terms read, assembled from the host env each step."""
+class LocomotionView:
+    """What the locomotion observation terms read: the policy's command and last action, the host env
+    for the rest (state, scan, visibility, default_joint_pos, base_yaw)."""
 
     def __init__(self, host, num_envs: int, device: torch.device) -> None:
         self.host = host
@@ -28,7 +29,7 @@ class _LocoView:
         self.command = SimpleNamespace(value=torch.zeros(num_envs, 3, device=device))
         self.actions = torch.zeros(num_envs, 12, device=device)
 
-    def __getattr__(self, name: str):  # state, scan, visibility, default_joint_pos, base_yaw
+    def __getattr__(self, name: str):
         return getattr(self.host, name)
 
 
@@ -41,7 +42,7 @@ class LocomotionController:
             raise FileNotFoundError(f"locomotion policy not found: {path} (train one with `resnav train loco`)")
         self.policy = torch.jit.load(str(path), map_location="cpu").eval()
         self.cfg = cfg or LocomotionEnvCfg()
-        self.view = _LocoView(host, host.num_envs, host.device)
+        self.view = LocomotionView(host, host.num_envs, host.device)
         self.obs = ObservationGroup("locomotion", default_observations(perceived=True, noise=False), self.view)
 
     @torch.inference_mode()

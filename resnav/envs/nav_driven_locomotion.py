@@ -28,12 +28,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from types import SimpleNamespace
 
 import torch
 import yaml
 from tensordict import TensorDict
 
+from resnav.envs.loco_controller import LocomotionView
 from resnav.envs.locomotion import default_observations, default_rewards
 from resnav.envs.managers import ObservationGroup, ObsTerm, RewardManager, RewTerm, evaluate_terminations
 from resnav.envs.navigation import NavigationEnv, NavigationEnvCfg
@@ -62,22 +62,18 @@ class NavDrivenLocomotionEnvCfg(NavigationEnvCfg):
     rewards: dict[str, RewTerm] = field(default_factory=dict)
 
 
-class _LocomotionTaskView:
-    """What the locomotion terms read: this task's command, actions and step, the host env for the rest."""
+class _LocomotionTaskView(LocomotionView):
+    """``LocomotionView`` plus what the locomotion rewards and anchor read: this task's step, previous
+    action and joint velocities, and the joint limits; the command is the host's."""
 
     def __init__(self, host: NavDrivenLocomotionEnv, joint_limits: torch.Tensor) -> None:
-        n, dev = host.num_envs, host.device
-        self.host = host
+        super().__init__(host, host.num_envs, host.device)
+        self.command.value = host.command
         self.step_dt = host.loco_dt
         self.joint_limits = joint_limits
-        self.command = SimpleNamespace(value=host.command)
-        self.actions = torch.zeros(n, len(JOINT_NAMES), device=dev)
         self.prev_actions = torch.zeros_like(self.actions)
         self.prev_joint_vel = torch.zeros_like(self.actions)
-        self.started_walk_in = torch.zeros(n, dtype=torch.bool, device=dev)  # no scripted walk-ins here
-
-    def __getattr__(self, name: str):  # state, scan, visibility, base_ground, termination_reasons, ...
-        return getattr(self.host, name)
+        self.started_walk_in = torch.zeros(host.num_envs, dtype=torch.bool, device=host.device)  # none here
 
 
 def load_frozen_navigator(checkpoint: Path, obs: TensorDict) -> PolicyNavigator:
@@ -150,9 +146,10 @@ class NavDrivenLocomotionEnv(NavigationEnv):
 
     def _navigate(self) -> None:
         """Start a navigation step: the frozen navigator's action on its own observation, as the command."""
-        self.obs_buf = self._compute_observations()
+        groups = self.navigator.actor.obs_groups  # the actor's only: the critic's go unused here
+        obs = TensorDict({g: self.obs_groups[g].compute(self) for g in groups}, batch_size=[self.num_envs])
         self.prev_actions = self.actions
-        mean = self.navigator.actor(self.obs_buf, stochastic_output=False)  # as in evaluation
+        mean = self.navigator.actor(obs, stochastic_output=False)  # as in evaluation
         self.actions = mean.clamp(-self.cfg.action_clip, self.cfg.action_clip)
         self.command = self.locomotion_command(self.actions)
         self.task.command.value = self.command
