@@ -22,7 +22,7 @@ contacts turn a last-bit difference into centimetres within seconds. On a 2-core
 with the defaults, Ours agrees bit for bit but for 1e-9 in the navigation states until step 38,
 when a foot-scan value differs by 7e-5, and the base positions are 3 cm apart by step 59; its
 navigator agrees exactly. Run with ``ATEN_CPU_CAPABILITY=default`` (torch's scalar kernels) to see
-every difference vanish. Not a test: a probe for the README.
+every difference vanish. Not a test: a probe for `docs/results.md`.
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 Run in a subprocess with torch's scalar CPU kernels (``ATEN_CPU_CAPABILITY=default``) and MKL's
 strict AVX2 code path (``MKL_CBWR=AVX2,STRICT``): the vectorised kernels round the last bit
-differently by tensor length, which the README describes, and on AVX-512 Xeons MKL's matrix
+differently by tensor length, which `docs/results.md` describes, and on AVX-512 Xeons MKL's matrix
 products do so by batch size (the locomotion and navigation MLPs). With both pinned, anything
 that couples envs (a batch statistic in an observation, a reset or a curriculum that touches the
 wrong rows) shows up as a nonzero difference.

@@ -71,7 +71,7 @@ def test_shipped_ours_seed_0_runs_on_locomotion_1720_with_its_speed_floor() -> N
 
 def test_every_shipped_navigator_drives_one_locomotion_pairing() -> None:
     """Table I compares navigators on one robot: every shipped policy and the Planner command the
-    same locomotion policy through the same speed floor (README, "Measured results")."""
+    same locomotion policy through the same speed floor (`docs/results.md`)."""
     navigators = [(folder.parent.name, folder) for folder in SHIPPED] + [(PLANNER, run_dir(PLANNER, 0))]
     pairings = {}
     for setting, folder in navigators:

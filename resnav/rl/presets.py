@@ -463,7 +463,7 @@ def nav_ours_bare_mirror() -> tuple[NavigationEnvCfg, dict]:
 
     Every test and validation lane staggers its second feature to +y and its third to -y, and the
     trained policies bow out to one side of their own choosing (Ours to +y, NoMem to -y), which
-    the courses reward or punish by side (README, "The courses have a side"). Mirror augmentation
+    the courses reward or punish by side (`docs/results.md`, "The courses have a side"). Mirror augmentation
     makes the policy the same on both sides, so that neither its score nor checkpoint selection
     depends on which way it happens to lean.
     """
