@@ -42,6 +42,12 @@ def test_ours_bare_differs_from_ours_only_in_the_pit_walls() -> None:
     assert replace(bare, physics=ours.physics) == ours and bare_train == ours_train
 
 
+def test_oracle_bare_is_ours_bare_with_every_feature_visible() -> None:
+    (oracle, oracle_train), (bare, bare_train) = get_preset("nav", "oracle_bare"), get_preset("nav", "ours_bare")
+    assert oracle.visibility == 1.0 and bare.visibility == 0.5 and not oracle.physics.pit_walls
+    assert replace(oracle, visibility=bare.visibility) == bare and oracle_train == bare_train
+
+
 def test_train_tiny_writes_checkpoint_and_policy_navigates(loco_policy, tmp_path: Path) -> None:
     run_dir = tmp_path / "nav_tiny"
     assert main(["train", "nav", "--preset", "tiny", "--run-dir", str(run_dir), "--iterations", "2"]) == 0

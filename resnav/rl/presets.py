@@ -477,6 +477,13 @@ def nav_oracle() -> tuple[NavigationEnvCfg, dict]:
     return replace(env, visibility=1.0), train
 
 
+def nav_oracle_bare() -> tuple[NavigationEnvCfg, dict]:
+    """Oracle on the bare heightfield, the physics the shipped Oracle seed 0 was trained on: its
+    further training seeds, so that Table I can give Oracle a spread and Ours a p-value."""
+    env, train = nav_ours_bare()
+    return replace(env, visibility=1.0), train
+
+
 def nav_nopro() -> tuple[NavigationEnvCfg, dict]:
     """NoPro: base acceleration, projected gravity, joint states and torques zeroed for the actor."""
     env, train = nav_ours()
@@ -545,6 +552,7 @@ PRESETS: dict[str, dict[str, Callable[[], tuple[object, dict]]]] = {
         "ours_bare_capped": nav_ours_bare_capped,
         "ours_bare_mirror": nav_ours_bare_mirror,
         "oracle": nav_oracle,
+        "oracle_bare": nav_oracle_bare,
         "nopro": nav_nopro,
         "noext": nav_noext,
         "nomem": nav_nomem,
