@@ -81,6 +81,7 @@ def _eval_nav(args: argparse.Namespace) -> int:
     return eval_nav_main(
         settings=args.settings,
         seeds=args.seeds,
+        seeds_for=args.seeds_for,
         robots=args.robots,
         as_json=args.json,
         envs=args.test_envs,
@@ -233,6 +234,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     evaluate_parser.add_argument("--settings", default="ours,oracle,planner", help="comma-separated settings")
     evaluate_parser.add_argument("--seeds", default="0,1,2", help="training seeds (the Planner: evaluation seeds)")
+    evaluate_parser.add_argument(
+        "--seeds-for",
+        action="append",
+        default=None,
+        metavar="SETTING=SEEDS",
+        help="other seeds for one setting, e.g. oracle=0,1 beside --seeds 0,1,2 (repeatable)",
+    )
     evaluate_parser.add_argument(
         "--robots",
         type=int,

@@ -136,9 +136,38 @@ def test_eval_writes_every_file_and_refuses_old_results(
         main([*args, "--out", str(out)])
 
 
+def test_seeds_for_runs_one_setting_on_its_own_seeds(loco_policy: str, tmp_path: Path, capsys) -> None:
+    args = ["eval", "--settings", "planner,tiny", "--seeds", "0,1", "--seeds-for", "tiny=1", "--robots", "2"]
+    args += ["--episode-s", "1", "--envs", "Pits-0", "--allow-untrained", "--loco-policy", loco_policy]
+    printed = json.loads(cli([*args, "--json", "--out", str(tmp_path / "r")], capsys))
+    row = printed["envs"]["Pits-0"]
+    assert len(row["planner"]["success"]) == 2 and len(row["tiny"]["success"]) == 1
+    saved = json.loads((tmp_path / "r" / "results.json").read_text())
+    assert sorted((r["setting"], r["seed"]) for r in saved["runs"]) == [("planner", 0), ("planner", 1), ("tiny", 1)]
+    for bad, message in (("nope=1", "SETTING=SEEDS"), ("tiny", "SETTING=SEEDS"), ("tiny=x", "comma-separated")):
+        with pytest.raises(SystemExit, match=message):
+            main([*args, "--seeds-for", bad])
+    with pytest.raises(SystemExit, match="twice"):
+        main([*args, "--seeds-for", "tiny=0"])
+
+
 def test_missing_checkpoint_names_the_setting_and_path(tmp_path: Path) -> None:
     with pytest.raises(SystemExit, match=r"setting 'oracle', training seed 2: expected .*oracle/seed_2/model_"):
         main(["eval", "--settings", "oracle,planner", "--seeds", "2", "--checkpoints", str(tmp_path)])
+    with pytest.raises(SystemExit, match=r"setting 'oracle', training seed 3: expected .*oracle/seed_3/model_"):
+        main(
+            [
+                "eval",
+                "--settings",
+                "oracle,planner",
+                "--seeds",
+                "0",
+                "--seeds-for",
+                "oracle=3",
+                "--checkpoints",
+                str(tmp_path),
+            ]
+        )
     with pytest.raises(SystemExit, match="--allow-untrained"):
         main(["demo", "--checkpoints", str(tmp_path), "--out", str(tmp_path / "demo")])
     assert not (tmp_path / "demo").exists()

@@ -24,14 +24,29 @@ from resnav.eval.runner import RunResult, StepHook, evaluate
 from resnav.eval.settings import MissingCheckpointError, check_checkpoints, parse_settings
 
 
-def parse_seeds(text: str) -> tuple[int, ...]:
+def parse_seeds(text: str, flag: str = "--seeds") -> tuple[int, ...]:
     try:
         seeds = tuple(dict.fromkeys(int(s) for s in text.split(",")))
     except ValueError:
-        raise ValueError(f"--seeds must be comma-separated integers, e.g. 0,1,2; got {text!r}") from None
+        raise ValueError(f"{flag} must be comma-separated integers, e.g. 0,1,2; got {text!r}") from None
     if not seeds or min(seeds) < 0:
-        raise ValueError(f"--seeds must be non-negative integers, got {text!r}")
+        raise ValueError(f"{flag} must be non-negative integers, got {text!r}")
     return seeds
+
+
+def parse_seeds_for(items: list[str] | None, settings: tuple[str, ...]) -> dict[str, tuple[int, ...]]:
+    """``["oracle=0,1"]`` -> ``{"oracle": (0, 1)}``: the seeds of settings that do not run ``--seeds``."""
+    seeds_for: dict[str, tuple[int, ...]] = {}
+    for item in items or []:
+        setting, sep, seeds = item.partition("=")
+        setting = setting.strip().lower()
+        if not sep or setting not in settings:
+            raise ValueError(f"--seeds-for takes SETTING=SEEDS for one of --settings {list(settings)}, got {item!r}")
+        parsed = parse_seeds(seeds, f"--seeds-for {setting}")
+        if setting in seeds_for:
+            raise ValueError(f"--seeds-for: {setting!r} is given twice")
+        seeds_for[setting] = parsed
+    return seeds_for
 
 
 def run_evaluation(
@@ -46,18 +61,23 @@ def run_evaluation(
     progress: bool = True,
     on_step: StepHook | None = None,
     prefix: str = "",
+    seeds_for: dict[str, tuple[int, ...]] | None = None,
 ) -> tuple[Path, list[RunResult]]:
-    """Check the checkpoints, claim the output folder, run, write every file; returns (folder, results)."""
+    """Check the checkpoints, claim the output folder, run, write every file; returns (folder, results).
+    ``seeds_for`` gives some settings other seeds than ``seeds``."""
     if not allow_untrained:
-        check_checkpoints(settings, seeds, checkpoints)
+        check_checkpoints(settings, seeds, checkpoints, seeds_for)
     specs = parse_test_envs(envs)
     out_dir = claim_dir(out) if out is not None else new_results_dir(results_root, prefix)
     start = time.perf_counter()
-    results = evaluate(settings, seeds, specs, cfg, checkpoints, allow_untrained, MetricsConfig(), progress, on_step)
+    results = evaluate(
+        settings, seeds, specs, cfg, checkpoints, allow_untrained, MetricsConfig(), progress, on_step, seeds_for
+    )
     meta = {
         "argv": sys.argv,
         "settings": list(settings),
         "seeds": list(seeds),
+        "seeds_for": {k: list(v) for k, v in (seeds_for or {}).items()},
         "allow_untrained": allow_untrained,
         "wall_s": round(time.perf_counter() - start, 1),
         "created": time.strftime("%Y-%m-%d %H:%M:%S"),
@@ -70,6 +90,7 @@ def run_evaluation(
 def main(
     settings: str = "ours,oracle,planner",
     seeds: str = "0,1,2",
+    seeds_for: list[str] | None = None,
     robots: int = 100,
     as_json: bool = False,
     envs: str | None = None,
@@ -85,6 +106,7 @@ def main(
 ) -> int:
     try:
         names, seed_list = parse_settings(settings), parse_seeds(seeds)
+        seeds_of = parse_seeds_for(seeds_for, names)
         if robots < 1 or episode_s <= 0:
             raise ValueError(f"--robots must be >= 1 and --episode-s > 0, got {robots} and {episode_s}")
         if velocity_limit <= 0:
@@ -101,7 +123,14 @@ def main(
             planar_speed_floor=speed_floor,
         )
         out_dir, results = run_evaluation(
-            names, seed_list, cfg, envs, out, checkpoints=checkpoints, allow_untrained=allow_untrained
+            names,
+            seed_list,
+            cfg,
+            envs,
+            out,
+            checkpoints=checkpoints,
+            allow_untrained=allow_untrained,
+            seeds_for=seeds_of,
         )
     except (ValueError, MissingCheckpointError, FileExistsError, FileNotFoundError) as err:
         raise SystemExit(f"resnav eval: {err}") from None

@@ -9,7 +9,7 @@ the targets and the visible features (checked here), and torch's global generato
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -146,10 +146,14 @@ def evaluate(
     metrics_cfg: MetricsConfig | None = None,
     progress: bool = True,
     on_step: StepHook | None = None,
+    seeds_for: Mapping[str, Sequence[int]] | None = None,
 ) -> list[RunResult]:
-    """Every setting x seed x environment (environment-major, so each course is built once)."""
+    """Every setting x seed x environment (environment-major, so each course is built once); a setting in
+    ``seeds_for`` runs its own seeds instead of ``seeds``."""
     cfg = cfg or EvalConfig()
-    keys = [RunKey(s, k, e) for e in envs for k in seeds for s in settings]
+    seeds_of = {s: tuple((seeds_for or {}).get(s, seeds)) for s in settings}
+    every_seed = sorted({k for ks in seeds_of.values() for k in ks})
+    keys = [RunKey(s, k, e) for e in envs for k in every_seed for s in settings if k in seeds_of[s]]
     results: list[RunResult] = []
     shown: dict[tuple[int, TestEnvSpec], np.ndarray] = {}
     bar = tqdm(keys, desc="eval", unit="run", disable=not progress)

@@ -133,11 +133,17 @@ def load_navigator(
     return navigator, str(checkpoint)
 
 
-def check_checkpoints(settings: tuple[str, ...], seeds: tuple[int, ...], root: Path | None = None) -> None:
-    """Raise ``MissingCheckpointError`` listing every missing policy before anything runs."""
+def check_checkpoints(
+    settings: tuple[str, ...],
+    seeds: tuple[int, ...],
+    root: Path | None = None,
+    seeds_for: dict[str, tuple[int, ...]] | None = None,
+) -> None:
+    """Raise ``MissingCheckpointError`` listing every missing policy before anything runs (``seeds_for``:
+    the seeds of the settings that do not run ``seeds``)."""
     missing = []
     for setting in settings:
-        for seed in seeds if setting != PLANNER else ():
+        for seed in (seeds_for or {}).get(setting, seeds) if setting != PLANNER else ():
             try:
                 find_checkpoint(setting, seed, root)
             except MissingCheckpointError as err:
