@@ -27,7 +27,7 @@ SHIPPED = sorted(p for p in CHECKPOINT_ROOT.glob("*/seed_*") if p.parent.name in
 OBSERVATION_FIELDS = ("observations", "actor_groups", "critic_groups")
 MODEL_FIELDS = ("actor", "critic", "obs_groups")
 # Training presets that differ from a setting only in physics or curriculum, not in what the policy sees.
-TRAINING_VARIANTS = {"ours": ("ours_bare",)}
+TRAINING_VARIANTS = {"ours": ("ours_bare",), "oracle": ("oracle_bare",)}
 
 
 def test_the_paper_settings_that_were_trained_are_shipped() -> None:
