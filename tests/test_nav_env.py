@@ -10,7 +10,7 @@ import torch
 from resnav.envs.loco_controller import SHIPPED_POLICY_DIR
 from resnav.envs.managers import DoneTerm
 from resnav.envs.mdp.nav_commands import NavigationGoalCfg
-from resnav.envs.navigation import NavigationEnv, NavigationEnvCfg
+from resnav.envs.navigation import NavigationEnv, NavigationEnvCfg, navigation_observations
 from resnav.terrain import TerrainConfig
 from tests.terrain_helpers import distance_to_level_spawns
 
@@ -53,6 +53,22 @@ def test_observation_groups_shapes_and_finite(env: NavigationEnv) -> None:
             assert value.shape[0] == env.num_envs
             assert torch.isfinite(value).all(), f"group {name} has non-finite values"
         env.step(torch.tensor([0.5, 0.0, 0.2]).expand(env.num_envs, 3))
+
+
+def test_ablation_zeroes_reach_the_actor_only_and_the_critic_map_keeps_hidden_features() -> None:
+    """NoPro and NoExt zero their actor terms in the env; at 0 % visibility only the critic's map shows features."""
+    observations = navigation_observations(zero_proprio=True, zero_scan=True)
+    env = NavigationEnv(small_cfg(num_envs=8, observations=observations, visibility=0.0), verbose=False)
+    env.step(torch.tensor([0.5, 0.0, 0.2]).expand(env.num_envs, 3))
+    obs = env.get_observations()
+    assert (obs["scan"] == 0).all(), "NoExt: the foot scan reaches the actor"
+    kept = 3 + 3  # base linear and angular velocity
+    assert (obs["proprio"][:, kept:] == 0).all(), "NoPro: acceleration, gravity or joint states reach the actor"
+    assert (obs["proprio"][:, :kept] != 0).any(dim=1).all(), "NoPro zeroed the base velocities too"
+    assert (obs["priv_proprio"][:, kept:] != 0).any(dim=1).all(), "the critic lost the proprioception"
+    hidden = obs["map"] - obs["priv_map"]  # traversability: 1 free, 0 blocked
+    assert (hidden >= 0).all(), "the perceived map blocks a cell that the true map leaves free"
+    assert (hidden.amax(dim=1) > 0.5).sum() >= env.num_envs // 2, "too few robots have a hidden feature in view"
 
 
 def test_rates_and_histories(env: NavigationEnv, monkeypatch: pytest.MonkeyPatch) -> None:
