@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from rollout_args import add_rollout_arguments, env_names, rollout_config
 
 from resnav.eval.course_env import EvalConfig, parse_test_envs
 from resnav.eval.metrics import NEVER, MetricsConfig, first_fall, first_step
@@ -117,18 +118,11 @@ def report(setting: str, env_name: str, seed: int, checkpoint: Path | None, cfg:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--setting", default="ours")
-    parser.add_argument("--envs", default="Pits-50")
-    parser.add_argument("--robots", type=int, default=100)
-    parser.add_argument("--seed", type=int, default=0, help="training seed of the shipped checkpoint")
-    parser.add_argument("--checkpoint", type=Path, default=None, help="default: the shipped one")
-    parser.add_argument("--course-seed", type=int, default=0, help="0: the test courses; 1: validation")
-    parser.add_argument("--loco-policy", type=Path, default=None, help="TorchScript policy (default: the pairing's)")
+    add_rollout_arguments(parser)
     args = parser.parse_args()
-    loco = None if args.loco_policy is None else str(args.loco_policy)
-    cfg = EvalConfig(num_robots=args.robots, course_seed=args.course_seed, loco_policy=loco)
-    for env_name in args.envs.split(","):
-        print(report(args.setting, env_name.strip(), args.seed, args.checkpoint, cfg))
+    cfg = rollout_config(args)
+    for env_name in env_names(args):
+        print(report(args.setting, env_name, args.seed, args.checkpoint, cfg))
 
 
 if __name__ == "__main__":

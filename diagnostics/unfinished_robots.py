@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 from after_misstep import CommandLog
+from rollout_args import add_rollout_arguments, env_names, rollout_config
 
 from resnav.eval.course_env import EvalConfig, eval_course, parse_test_envs
 from resnav.eval.failure_sites import lane_feature_gaps
@@ -103,22 +104,15 @@ def report(
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--setting", default="ours")
-    parser.add_argument("--envs", default="Pits-50")
-    parser.add_argument("--robots", type=int, default=100)
-    parser.add_argument("--seed", type=int, default=0, help="training seed of the shipped checkpoint")
-    parser.add_argument("--checkpoint", type=Path, default=None, help="default: the shipped one")
-    parser.add_argument("--course-seed", type=int, default=0, help="0: the test courses; 1: validation")
-    parser.add_argument("--loco-policy", type=Path, default=None, help="TorchScript policy (default: the pairing's)")
+    add_rollout_arguments(parser)
     parser.add_argument("--rim", type=float, default=0.5, help="base-to-outline distance of a rim stall [m]")
     parser.add_argument("--last-s", type=float, default=2.0, help="window of the command mean [s]")
     args = parser.parse_args()
     if args.rim < 0 or args.last_s <= 0:
         parser.error(f"--rim must be >= 0 and --last-s > 0, got {args.rim} and {args.last_s}")
-    loco = None if args.loco_policy is None else str(args.loco_policy)
-    cfg = EvalConfig(num_robots=args.robots, course_seed=args.course_seed, loco_policy=loco)
-    for env_name in args.envs.split(","):
-        print(report(args.setting, env_name.strip(), args.seed, args.checkpoint, cfg, args.rim, args.last_s))
+    cfg = rollout_config(args)
+    for env_name in env_names(args):
+        print(report(args.setting, env_name, args.seed, args.checkpoint, cfg, args.rim, args.last_s))
 
 
 if __name__ == "__main__":
